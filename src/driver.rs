@@ -1,0 +1,702 @@
+//! The time loop: the CFL step agreed over ranks, the split sweeps with their ghost
+//! exchanges, the health check, outputs and the run summary.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use mpi::collective::SystemOperation;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+use crate::config::{Config, FluidKind};
+use crate::error::RunError;
+use crate::exchange::GhostExchange;
+use crate::fluid::{Block, Fluids, EN, MX, RHO};
+use crate::mesh::{Decomposition, Domain};
+use crate::output::{self, xdmf, OutputMeta};
+use crate::problems::{self, Problem};
+use crate::rtvd::freezing;
+use crate::sweep::{sweep_block, FloorCount, SweepWork};
+
+/// Options of a run that do not belong to the scene.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Rank 0 prints only warnings, errors and the final summary.
+    pub quiet: bool,
+}
+
+/// Everything a scene resolves to before anything runs (also what `--check` prints).
+pub struct Setup {
+    /// The scene.
+    pub cfg: Config,
+    /// The grid.
+    pub dom: Domain,
+    /// Blocks and owners.
+    pub dec: Decomposition,
+    /// Fluids and variable layout.
+    pub fluids: Fluids,
+    /// The initial condition.
+    pub problem: Box<dyn Problem>,
+}
+
+impl Setup {
+    /// Resolves and checks a scene for `nranks` ranks. No file is touched.
+    pub fn new(cfg: Config, nranks: usize) -> Result<Setup, RunError> {
+        let dom = Domain::from_config(&cfg);
+        let dec = Decomposition::new(&dom, cfg.domain.blocks.as_deref(), nranks)?;
+        let fluids = Fluids::from_config(&cfg);
+        let problem = problems::create(&cfg, &fluids, &dom)?;
+        Ok(Setup {
+            cfg,
+            dom,
+            dec,
+            fluids,
+            problem,
+        })
+    }
+
+    /// A human-readable description of the resolved set-up.
+    pub fn describe(&self) -> String {
+        let d = &self.dom;
+        let nd = d.ndim;
+        let mut s = String::new();
+        s += &format!("problem      {}\n", self.cfg.problem.name);
+        if !self.cfg.problem.params.is_empty() {
+            s += &format!("  parameters {}\n", toml::Value::Table(self.cfg.problem.params.clone()));
+        }
+        s += &format!(
+            "domain       n = {:?}, lo = {:?}, hi = {:?}\n",
+            &d.n[..nd],
+            &d.lo[..nd],
+            &d.hi[..nd]
+        );
+        s += &format!("  dx         {:?}\n", &d.dx[..nd]);
+        s += &format!(
+            "  boundary   {}\n",
+            (0..nd)
+                .map(|i| format!("{:?}/{:?}", d.bc[i][0], d.bc[i][1]).to_lowercase())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        s += &format!(
+            "blocks       {:?} of {:?} cells ({} blocks, {} ghost cells per side)\n",
+            &self.dec.nb[..nd],
+            &self.dec.bsize[..nd],
+            self.dec.blocks.len(),
+            crate::mesh::NG
+        );
+        for r in 0..self.dec.nranks {
+            let lb = self.dec.local_blocks(r);
+            s += &format!("  rank {r:<5} blocks {}..={} ({})\n", lb[0], lb[lb.len() - 1], lb.len());
+        }
+        s += &format!(
+            "time         t_end = {}, cfl = {}, max_steps = {}\n",
+            self.cfg.time.t_end,
+            self.cfg.time.cfl,
+            if self.cfg.time.max_steps == u64::MAX {
+                "none".to_string()
+            } else {
+                self.cfg.time.max_steps.to_string()
+            }
+        );
+        s += &format!("scheme       RTVD, limiter = {}\n", self.cfg.scheme.limiter.name());
+        for f in &self.fluids.list {
+            s += &format!("fluid        {} ({:?}", f.name, f.kind);
+            match f.kind {
+                FluidKind::Adiabatic => s += &format!(", gamma = {}", f.gamma),
+                FluidKind::Isothermal => s += &format!(", c_s = {}", f.cs_iso),
+                FluidKind::Dust => {}
+            }
+            s += &format!(
+                ", floors rho {} p {}, freezing_smooth {})\n",
+                f.density_floor, f.pressure_floor, f.freezing_smooth
+            );
+        }
+        let o = &self.cfg.output;
+        s += &format!(
+            "output       dir = {}, name = {}, dt = {}, every = {}\n",
+            o.dir.display(),
+            o.base_name(&self.cfg.problem.name),
+            o.dt.map(|x| x.to_string()).unwrap_or("-".into()),
+            o.every.map(|x| x.to_string()).unwrap_or("-".into())
+        );
+        s
+    }
+}
+
+/// Figures of a finished run (the content of `summary.json`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Summary {
+    /// Problem name.
+    pub problem: String,
+    /// Number of ranks.
+    pub ranks: usize,
+    /// Number of blocks.
+    pub blocks: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Final simulated time.
+    pub t: f64,
+    /// Wall seconds of the time loop (outputs included, start-up excluded).
+    pub wall_s: f64,
+    /// Cells of the domain times steps per wall second (all ranks together).
+    pub cell_updates_per_s: f64,
+    /// Particle pushes per wall second (0: no particles in this scene).
+    pub particle_updates_per_s: f64,
+    /// (M_end - M_0) / M_0, total mass of all fluids.
+    pub mass_rel_change: f64,
+    /// |P_end - P_0|, total momentum of all fluids (vector norm).
+    pub momentum_abs_change: f64,
+    /// (E_end - E_0) / E_0, total energy of the adiabatic fluids (0 if none).
+    pub energy_rel_change: f64,
+    /// Why the run stopped: "t_end" or "max_steps".
+    pub stop: String,
+    /// Number of output files written.
+    pub outputs: u64,
+    /// Floors applied, per fluid: [density, pressure].
+    pub floors: std::collections::BTreeMap<String, [u64; 2]>,
+    /// Largest |velocity component| over the run (checked states), per fluid.
+    pub max_velocity: std::collections::BTreeMap<String, f64>,
+}
+
+/// A simulation in progress on this rank.
+pub struct Sim<'c> {
+    comm: &'c SimpleCommunicator,
+    rank: usize,
+    /// The resolved scene.
+    pub setup: Setup,
+    /// This rank's blocks.
+    pub blocks: Vec<Block>,
+    exch: GhostExchange,
+    work: SweepWork,
+    signs: [Vec<f64>; 3],
+    /// Floors applied so far, per fluid.
+    pub floors: Vec<FloorCount>,
+    /// Simulated time.
+    pub t: f64,
+    /// Steps taken.
+    pub step: u64,
+    outputs: Vec<xdmf::Entry>,
+    /// Largest |velocity component| seen so far, per fluid.
+    pub vmax: Vec<f64>,
+    out_dir: PathBuf,
+    base: String,
+}
+
+/// A cell that failed the health check.
+struct Failure {
+    block: usize,
+    cell: [usize; 3],
+    fluid: String,
+    what: String,
+}
+
+impl<'c> Sim<'c> {
+    /// Builds this rank's blocks and fills them with the initial condition.
+    pub fn new(comm: &'c SimpleCommunicator, setup: Setup, out_dir: PathBuf) -> Sim<'c> {
+        let rank = comm.rank() as usize;
+        let nvar = setup.fluids.nvar;
+        let mut blocks: Vec<Block> = setup
+            .dec
+            .local_blocks(rank)
+            .into_iter()
+            .map(|b| Block::new(setup.dec.blocks[b].clone(), nvar))
+            .collect();
+        for b in blocks.iter_mut() {
+            setup.problem.init_block(&setup.dom, &setup.fluids, b);
+        }
+        let exch = GhostExchange::new(&setup.dom, &setup.dec, rank);
+        let signs = [0, 1, 2].map(|d| setup.fluids.reflect_signs(d));
+        let base = setup.cfg.output.base_name(&setup.cfg.problem.name).to_string();
+        let nf = setup.fluids.list.len();
+        Sim {
+            comm,
+            rank,
+            setup,
+            blocks,
+            exch,
+            work: SweepWork::default(),
+            signs,
+            floors: vec![FloorCount::default(); nf],
+            t: 0.0,
+            step: 0,
+            outputs: Vec::new(),
+            vmax: vec![0.0; nf],
+            out_dir,
+            base,
+        }
+    }
+
+    /// Fills the ghosts of every active dimension, edges and corners included.
+    pub fn fill_all_ghosts(&mut self) {
+        let nvar = self.setup.fluids.nvar;
+        for d in 0..3 {
+            self.exch
+                .exchange(self.comm, d, true, &mut self.blocks, nvar, &self.signs[d]);
+        }
+    }
+
+    /// Advances every block by one split step of `dt`: sweeps x-y-z on even steps, z-y-x on
+    /// odd ones, each after the exchange of the ghosts it needs.
+    pub fn advance(&mut self, dt: f64) {
+        let order = if self.step.is_multiple_of(2) {
+            [0, 1, 2]
+        } else {
+            [2, 1, 0]
+        };
+        let nvar = self.setup.fluids.nvar;
+        let lim = self.setup.cfg.scheme.limiter;
+        for d in order {
+            if !self.setup.dom.active[d] {
+                continue;
+            }
+            self.exch
+                .exchange(self.comm, d, false, &mut self.blocks, nvar, &self.signs[d]);
+            for b in self.blocks.iter_mut() {
+                for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
+                    sweep_block(&self.setup.dom, b, fl, d, dt, lim, &mut self.work, &mut self.floors[fi]);
+                }
+            }
+        }
+    }
+
+    /// The largest stable step of this rank's cells (CFL over every fluid and sweep
+    /// direction), and the first cell that is not physical, if any.
+    fn scan(&self) -> (f64, Vec<f64>, Option<Failure>) {
+        let dom = &self.setup.dom;
+        let mut max_rate = 0.0f64;
+        let mut vmax = vec![0.0f64; self.setup.fluids.list.len()];
+        for b in &self.blocks {
+            let len = b.geom.len;
+            for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
+                let vm = &mut vmax[fi];
+                let mut fail: Option<([usize; 3], String)> = None;
+                b.for_interior(|i, j, k, c| {
+                    if fail.is_some() {
+                        return;
+                    }
+                    let rho = b.u[(fl.var0 + RHO) * len + c];
+                    let m = [0, 1, 2].map(|q| b.u[(fl.var0 + MX + q) * len + c]);
+                    let e = if fl.nvar > EN {
+                        b.u[(fl.var0 + EN) * len + c]
+                    } else {
+                        0.0
+                    };
+                    let p = fl.pressure(rho, m, e);
+                    let bad = if !rho.is_finite() || !m.iter().all(|x| x.is_finite()) || !p.is_finite() {
+                        Some("a NaN or infinite value".to_string())
+                    } else if rho <= 0.0 {
+                        Some(format!("non-positive density {rho:e}"))
+                    } else if p < 0.0 {
+                        Some(format!("negative pressure {p:e}"))
+                    } else {
+                        None
+                    };
+                    if let Some(w) = bad {
+                        fail = Some(([i, j, k], w));
+                        return;
+                    }
+                    let cs = match fl.kind {
+                        FluidKind::Adiabatic => (fl.gamma * p / rho).sqrt(),
+                        FluidKind::Isothermal => fl.cs_iso,
+                        FluidKind::Dust => 0.0,
+                    };
+                    for d in 0..3 {
+                        if dom.active[d] {
+                            let v = m[d] / rho;
+                            *vm = vm.max(v.abs());
+                            let c = freezing(v, cs, fl.freezing_smooth);
+                            max_rate = max_rate.max(c / dom.dx[d]);
+                        }
+                    }
+                });
+                if let Some((ijk, what)) = fail {
+                    let g = &b.geom;
+                    let cell = [0, 1, 2].map(|d| g.off[d] + ijk[d] - g.ng[d]);
+                    return (
+                        0.0,
+                        vmax,
+                        Some(Failure {
+                            block: g.id,
+                            cell,
+                            fluid: fl.name.clone(),
+                            what,
+                        }),
+                    );
+                }
+            }
+        }
+        let dt = if max_rate > 0.0 {
+            self.setup.cfg.time.cfl / max_rate
+        } else {
+            f64::INFINITY
+        };
+        (dt, vmax, None)
+    }
+
+    /// The agreed time step and, if any rank found an unphysical cell, the failure message.
+    fn agree(&mut self) -> (f64, Option<String>) {
+        let (dt, vmax, fail) = self.scan();
+        let nb = self.setup.dec.blocks.len() as f64;
+        let mut local = vec![
+            if dt.is_finite() { 1.0 / dt } else { 0.0 },
+            fail.as_ref().map(|f| nb - f.block as f64).unwrap_or(0.0),
+        ];
+        local.extend_from_slice(&vmax);
+        let mut global = vec![0.0f64; local.len()];
+        self.comm
+            .all_reduce_into(&local[..], &mut global[..], SystemOperation::max());
+        for (a, b) in self.vmax.iter_mut().zip(&global[2..]) {
+            *a = a.max(*b);
+        }
+        let dt = if global[0] > 0.0 {
+            1.0 / global[0]
+        } else {
+            f64::INFINITY
+        };
+        if global[1] == 0.0 {
+            return (dt, None);
+        }
+        let block = (nb - global[1]) as usize;
+        let owner = self.setup.dec.owner[block] as i32;
+        let mut msg = [0u8; 512];
+        if self.rank as i32 == owner {
+            let f = fail.unwrap();
+            let nd = self.setup.dom.ndim;
+            let text = format!(
+                "numerical failure after step {}: fluid '{}' has {} in block {} at cell {:?} (t = {:e})",
+                self.step,
+                f.fluid,
+                f.what,
+                f.block,
+                &f.cell[..nd],
+                self.t
+            );
+            let bytes = text.as_bytes();
+            let n = bytes.len().min(msg.len());
+            msg[..n].copy_from_slice(&bytes[..n]);
+        }
+        self.comm.process_at_rank(owner).broadcast_into(&mut msg[..]);
+        let end = msg.iter().position(|&c| c == 0).unwrap_or(msg.len());
+        (dt, Some(String::from_utf8_lossy(&msg[..end]).into_owned()))
+    }
+
+    /// Total mass, momentum and energy of all fluids (over all ranks).
+    pub fn totals(&self) -> [f64; 5] {
+        let vol = self.setup.dom.cell_volume();
+        let mut acc = [Neumaier::default(); 5];
+        for b in &self.blocks {
+            let len = b.geom.len;
+            for fl in &self.setup.fluids.list {
+                b.for_interior(|_, _, _, c| {
+                    acc[0].add(b.u[(fl.var0 + RHO) * len + c]);
+                    for q in 0..3 {
+                        acc[1 + q].add(b.u[(fl.var0 + MX + q) * len + c]);
+                    }
+                    if fl.nvar > EN {
+                        acc[4].add(b.u[(fl.var0 + EN) * len + c]);
+                    }
+                });
+            }
+        }
+        let local = acc.map(|a| a.sum() * vol);
+        let mut global = [0.0; 5];
+        self.comm
+            .all_reduce_into(&local[..], &mut global[..], SystemOperation::sum());
+        global
+    }
+
+    fn write_output(&mut self, path: &Path) -> Result<(), RunError> {
+        let meta = OutputMeta {
+            time: self.t,
+            step: self.step,
+            nranks: self.setup.dec.nranks as u64,
+            problem: &self.setup.cfg.problem.name,
+        };
+        output::write_gdf(
+            self.comm,
+            path,
+            &self.setup.dom,
+            &self.setup.fluids,
+            &self.blocks,
+            &meta,
+        )
+    }
+
+    /// Writes the next numbered output and updates the XDMF index.
+    pub fn output(&mut self) -> Result<(), RunError> {
+        let n = self.outputs.len() as u64;
+        let name = output::output_name(&self.base, n);
+        let path = self.out_dir.join(&name);
+        self.write_output(&path)?;
+        self.outputs.push(xdmf::Entry {
+            file: name,
+            time: self.t,
+        });
+        if self.rank == 0 {
+            let idx = self.out_dir.join(format!("{}.xdmf", self.base));
+            xdmf::write_index(
+                &idx,
+                &self.setup.dom,
+                &output::field_names(&self.setup.fluids),
+                &self.outputs,
+            )
+            .map_err(|e| RunError::Other(format!("writing '{}': {e}", idx.display())))?;
+        }
+        Ok(())
+    }
+
+    /// Writes the state that failed the health check beside the outputs.
+    fn failure_dump(&mut self) -> Result<PathBuf, RunError> {
+        let path = self.out_dir.join(format!("{}_failed.h5", self.base));
+        self.write_output(&path)?;
+        Ok(path)
+    }
+}
+
+#[derive(Debug, Default, Clone, Copy)]
+struct Neumaier {
+    s: f64,
+    c: f64,
+}
+
+impl Neumaier {
+    fn add(&mut self, x: f64) {
+        let t = self.s + x;
+        if self.s.abs() >= x.abs() {
+            self.c += (self.s - t) + x;
+        } else {
+            self.c += (x - t) + self.s;
+        }
+        self.s = t;
+    }
+    fn sum(&self) -> f64 {
+        self.s + self.c
+    }
+}
+
+/// Makes sure the output folder exists and is writable (rank 0 checks, all agree).
+pub fn prepare_output_dir(comm: &SimpleCommunicator, dir: &Path) -> Result<(), RunError> {
+    let mut msg = [0u8; 512];
+    if comm.rank() == 0 {
+        let r = (|| -> Result<(), String> {
+            if dir.exists() && !dir.is_dir() {
+                return Err(format!(
+                    "output.dir '{}' exists and is not a folder; choose another output folder (-o DIR)",
+                    dir.display()
+                ));
+            }
+            std::fs::create_dir_all(dir).map_err(|e| {
+                format!(
+                    "cannot create the output folder '{}': {e}; choose a writable folder (-o DIR)",
+                    dir.display()
+                )
+            })?;
+            let probe = dir.join(".piernik-mpi-write-test");
+            std::fs::write(&probe, b"").map_err(|e| {
+                format!(
+                    "the output folder '{}' is not writable: {e}; choose a writable folder (-o DIR)",
+                    dir.display()
+                )
+            })?;
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        })();
+        if let Err(e) = r {
+            let b = e.as_bytes();
+            let n = b.len().min(msg.len());
+            msg[..n].copy_from_slice(&b[..n]);
+        }
+    }
+    comm.process_at_rank(0).broadcast_into(&mut msg[..]);
+    if msg[0] != 0 {
+        let end = msg.iter().position(|&c| c == 0).unwrap_or(msg.len());
+        return Err(RunError::Input(String::from_utf8_lossy(&msg[..end]).into_owned()));
+    }
+    Ok(())
+}
+
+/// Runs a scene to its end on `comm`, writing outputs and the summary into `out_dir`.
+pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &RunOptions) -> Result<Summary, RunError> {
+    prepare_output_dir(comm, &out_dir)?;
+    let rank = comm.rank();
+    let talk = rank == 0 && !opts.quiet;
+    let mut sim = Sim::new(comm, setup, out_dir.clone());
+    sim.fill_all_ghosts();
+    let t_end = sim.setup.cfg.time.t_end;
+    let max_steps = sim.setup.cfg.time.max_steps;
+    let out_dt = sim.setup.cfg.output.dt;
+    let out_every = sim.setup.cfg.output.every;
+    let ncells = sim.setup.dom.ncells();
+    let total0 = sim.totals();
+
+    let start = Instant::now();
+    sim.output()?;
+    let mut last_output_step = 0u64;
+    let mut next_out_k = 1u64;
+    let bar = if talk && std::io::stdout().is_terminal() {
+        let pb = indicatif::ProgressBar::new(1000);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(pb)
+    } else {
+        None
+    };
+    let mut last_print = Instant::now();
+    let mut stop = "t_end";
+    loop {
+        let (dt_cfl, fail) = sim.agree();
+        if let Some(msg) = fail {
+            if let Some(pb) = &bar {
+                pb.abandon();
+            }
+            let dump = sim.failure_dump();
+            let where_ = match dump {
+                Ok(p) => format!("; the failed state is in '{}'", p.display()),
+                Err(e) => format!("; writing the failed state also failed: {e}"),
+            };
+            return Err(RunError::Numerical(format!("{msg}{where_}")));
+        }
+        if sim.t >= t_end {
+            break;
+        }
+        if sim.step >= max_steps {
+            stop = "max_steps";
+            if rank == 0 {
+                log::warn!(
+                    "stopped by time.max_steps = {max_steps} at t = {:e} (t_end = {t_end})",
+                    sim.t
+                );
+            }
+            break;
+        }
+        // The step lands exactly on the next output time or on t_end.
+        let mut target = t_end;
+        if let Some(odt) = out_dt {
+            target = target.min(next_out_k as f64 * odt);
+        }
+        let mut dt = dt_cfl;
+        let mut land = false;
+        if sim.t + dt >= target {
+            dt = target - sim.t;
+            land = true;
+        }
+        sim.advance(dt);
+        sim.t = if land { target } else { sim.t + dt };
+        sim.step += 1;
+        let mut due = false;
+        if let Some(odt) = out_dt {
+            if land && sim.t == (next_out_k as f64 * odt).min(t_end) && next_out_k as f64 * odt <= t_end {
+                due = true;
+                next_out_k += 1;
+            }
+        }
+        if let Some(e) = out_every {
+            if sim.step.is_multiple_of(e) {
+                due = true;
+            }
+        }
+        if due && sim.t < t_end {
+            // The health check runs before any output of the new state.
+            let (_, fail) = sim.agree();
+            if fail.is_none() {
+                sim.output()?;
+                last_output_step = sim.step;
+            }
+        }
+        if talk {
+            let el = start.elapsed().as_secs_f64();
+            let rate = ncells as f64 * sim.step as f64 / el.max(1e-9);
+            if let Some(pb) = &bar {
+                pb.set_position(((sim.t / t_end) * 1000.0) as u64);
+                pb.set_message(format!(
+                    "step {} t={:.4e} dt={:.3e} {:.2} Mcell/s",
+                    sim.step,
+                    sim.t,
+                    dt,
+                    rate / 1e6
+                ));
+            } else if last_print.elapsed().as_secs_f64() > 2.0 {
+                println!(
+                    "step {:>8}  t = {:.6e}  dt = {:.3e}  {:.3} Mcell-updates/s",
+                    sim.step,
+                    sim.t,
+                    dt,
+                    rate / 1e6
+                );
+                last_print = Instant::now();
+            }
+        }
+    }
+    if let Some(pb) = &bar {
+        pb.finish_and_clear();
+    }
+    if last_output_step != sim.step {
+        sim.output()?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let total1 = sim.totals();
+    let dp =
+        ((total1[1] - total0[1]).powi(2) + (total1[2] - total0[2]).powi(2) + (total1[3] - total0[3]).powi(2)).sqrt();
+    let summary = Summary {
+        problem: sim.setup.cfg.problem.name.clone(),
+        ranks: sim.setup.dec.nranks,
+        blocks: sim.setup.dec.blocks.len(),
+        steps: sim.step,
+        t: sim.t,
+        wall_s: wall,
+        cell_updates_per_s: if wall > 0.0 {
+            ncells as f64 * sim.step as f64 / wall
+        } else {
+            0.0
+        },
+        particle_updates_per_s: 0.0,
+        mass_rel_change: if total0[0] != 0.0 {
+            (total1[0] - total0[0]) / total0[0]
+        } else {
+            0.0
+        },
+        momentum_abs_change: dp,
+        energy_rel_change: if total0[4] != 0.0 {
+            (total1[4] - total0[4]) / total0[4]
+        } else {
+            0.0
+        },
+        stop: stop.into(),
+        outputs: sim.outputs.len() as u64,
+        floors: floor_totals(comm, &sim),
+        max_velocity: sim
+            .setup
+            .fluids
+            .list
+            .iter()
+            .zip(&sim.vmax)
+            .map(|(f, v)| (f.name.clone(), *v))
+            .collect(),
+    };
+    if rank == 0 {
+        let path = out_dir.join("summary.json");
+        let tmp = output::temp_path(&path);
+        let text = serde_json::to_string_pretty(&summary).unwrap();
+        std::fs::write(&tmp, text + "\n")
+            .and_then(|_| std::fs::rename(&tmp, &path))
+            .map_err(|e| RunError::Other(format!("writing '{}': {e}", path.display())))?;
+    }
+    Ok(summary)
+}
+
+fn floor_totals(comm: &SimpleCommunicator, sim: &Sim) -> std::collections::BTreeMap<String, [u64; 2]> {
+    let local: Vec<u64> = sim.floors.iter().flat_map(|f| [f.density, f.pressure]).collect();
+    let mut global = vec![0u64; local.len()];
+    comm.all_reduce_into(&local[..], &mut global[..], SystemOperation::sum());
+    sim.setup
+        .fluids
+        .list
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (f.name.clone(), [global[2 * i], global[2 * i + 1]]))
+        .collect()
+}

@@ -1,0 +1,367 @@
+//! Ghost-cell exchange: the only place that moves field data between blocks and ranks.
+//!
+//! An exchange fills the ghost layers of one dimension `d` of every local block: from the
+//! neighbouring block's interior (a copy when it is local, one non-blocking message per
+//! neighbouring rank otherwise, carrying every slab that rank pair needs), or from the
+//! block's own interior at a physical boundary (outflow: zero gradient; reflecting: mirror,
+//! with per-variable signs). Slabs span either the interior of the transverse dimensions, or
+//! with `corners` their ghosts too; exchanging x, then y, then z with corners fills edge and
+//! corner ghosts as well.
+//!
+//! The code knows nothing of physics: arrays are `nvar` variables of the block layout of
+//! [`crate::mesh::BlockGeom`], and reflection signs come from the caller.
+
+use mpi::request::scope;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+use crate::mesh::{BlockGeom, Boundary, Decomposition, Domain};
+
+/// One ghost slab to fill: ghost side `side` (0 low, 1 high) of local block `dst`.
+#[derive(Debug, Clone, Copy)]
+struct Slab {
+    /// Local index of the receiving block.
+    dst: usize,
+    /// Local index of the sending block (same rank) or its global id (other rank).
+    src: usize,
+    side: usize,
+}
+
+#[derive(Debug, Default)]
+struct Peer {
+    rank: i32,
+    /// Slabs in message order (sorted by receiving block global id, then side).
+    slabs: Vec<Slab>,
+    buf: Vec<f64>,
+}
+
+#[derive(Debug, Default)]
+struct DirPlan {
+    local: Vec<Slab>,
+    sends: Vec<Peer>,
+    recvs: Vec<Peer>,
+    /// (local block, side, boundary kind).
+    physical: Vec<(usize, usize, Boundary)>,
+}
+
+/// The exchange pattern of this rank's blocks, built once from the decomposition.
+#[derive(Debug)]
+pub struct GhostExchange {
+    plans: [DirPlan; 3],
+    geom: BlockGeom,
+    active: [bool; 3],
+    /// Number of MPI messages sent so far (diagnostics).
+    pub messages: u64,
+    /// Number of f64 values sent over MPI so far.
+    pub values_sent: u64,
+}
+
+/// A box of cells in ghost-inclusive block indices, per dimension [lo, hi).
+type Range3 = [[usize; 2]; 3];
+
+impl GhostExchange {
+    /// The plan of `rank` for decomposition `dec` of `dom`.
+    pub fn new(dom: &Domain, dec: &Decomposition, rank: usize) -> GhostExchange {
+        let local = dec.local_blocks(rank);
+        let lidx = |g: usize| local.iter().position(|&b| b == g);
+        let mut plans: [DirPlan; 3] = Default::default();
+        for d in 0..3 {
+            if !dom.active[d] {
+                continue;
+            }
+            let plan = &mut plans[d];
+            // Receives: for each local block and side, who provides the slab.
+            let mut recv: std::collections::BTreeMap<usize, Vec<Slab>> = Default::default();
+            for (li, &g) in local.iter().enumerate() {
+                for side in 0..2 {
+                    match dec.neighbour(dom, g, d, side) {
+                        None => plan.physical.push((li, side, dom.bc[d][side])),
+                        Some(nb) => {
+                            if let Some(ls) = lidx(nb) {
+                                plan.local.push(Slab { dst: li, src: ls, side });
+                            } else {
+                                recv.entry(dec.owner[nb])
+                                    .or_default()
+                                    .push(Slab { dst: li, src: nb, side });
+                            }
+                        }
+                    }
+                }
+            }
+            // Sends: every remote block whose ghost slab is fed by one of ours, in the order
+            // the receiver expects (its block id, then side).
+            let mut send: std::collections::BTreeMap<usize, Vec<(usize, usize, usize)>> = Default::default();
+            for g in 0..dec.blocks.len() {
+                if dec.owner[g] == rank {
+                    continue;
+                }
+                for side in 0..2 {
+                    if let Some(nb) = dec.neighbour(dom, g, d, side) {
+                        if let Some(ls) = lidx(nb) {
+                            send.entry(dec.owner[g]).or_default().push((g, side, ls));
+                        }
+                    }
+                }
+            }
+            for (r, slabs) in recv {
+                plan.recvs.push(Peer {
+                    rank: r as i32,
+                    slabs,
+                    buf: Vec::new(),
+                });
+            }
+            for (r, mut items) in send {
+                items.sort();
+                let slabs = items
+                    .into_iter()
+                    .map(|(g, side, ls)| Slab { dst: g, src: ls, side })
+                    .collect();
+                plan.sends.push(Peer {
+                    rank: r as i32,
+                    slabs,
+                    buf: Vec::new(),
+                });
+            }
+        }
+        GhostExchange {
+            plans,
+            geom: dec.blocks[0].clone(),
+            active: dom.active,
+            messages: 0,
+            values_sent: 0,
+        }
+    }
+
+    /// Transverse extent of slabs normal to `d`.
+    fn base_range(&self, d: usize, corners: bool) -> Range3 {
+        let g = &self.geom;
+        let mut r = [[0; 2]; 3];
+        for e in 0..3 {
+            r[e] = if corners || e == d {
+                [0, g.nt[e]]
+            } else {
+                [g.ng[e], g.ng[e] + g.n[e]]
+            };
+        }
+        r
+    }
+
+    /// The ghost cells of side `side` along `d`.
+    fn ghost_range(&self, d: usize, side: usize, corners: bool) -> Range3 {
+        let g = &self.geom;
+        let mut r = self.base_range(d, corners);
+        r[d] = if side == 0 {
+            [0, g.ng[d]]
+        } else {
+            [g.ng[d] + g.n[d], g.nt[d]]
+        };
+        r
+    }
+
+    /// The interior cells of the neighbour that feed ghost side `side` along `d`.
+    fn source_range(&self, d: usize, side: usize, corners: bool) -> Range3 {
+        let g = &self.geom;
+        let mut r = self.base_range(d, corners);
+        r[d] = if side == 0 {
+            [g.n[d], g.n[d] + g.ng[d]]
+        } else {
+            [g.ng[d], 2 * g.ng[d]]
+        };
+        r
+    }
+
+    fn slab_len(&self, d: usize, corners: bool, nvar: usize) -> usize {
+        let r = self.ghost_range(d, 0, corners);
+        nvar * (0..3).map(|e| r[e][1] - r[e][0]).product::<usize>()
+    }
+
+    /// Fills the ghosts along `d` of every local block array in `arrays` (each `nvar`
+    /// variables of the common block layout). `signs[v]` multiplies variable `v` when mirrored
+    /// at a reflecting face. Collective over `comm` for ranks that share block faces.
+    pub fn exchange<T: AsRef<[f64]> + AsMut<[f64]>>(
+        &mut self,
+        comm: &SimpleCommunicator,
+        d: usize,
+        corners: bool,
+        arrays: &mut [T],
+        nvar: usize,
+        signs: &[f64],
+    ) {
+        if !self.active[d] {
+            return;
+        }
+        let slab = self.slab_len(d, corners, nvar);
+        let len = self.geom.len;
+        let tag = d as i32;
+        let gr = [self.ghost_range(d, 0, corners), self.ghost_range(d, 1, corners)];
+        let sr = [self.source_range(d, 0, corners), self.source_range(d, 1, corners)];
+        let geom = self.geom.clone();
+        let mut plan = std::mem::take(&mut self.plans[d]);
+        // Pack.
+        for p in plan.sends.iter_mut() {
+            p.buf.resize(slab * p.slabs.len(), 0.0);
+            let mut o = 0;
+            for s in &p.slabs {
+                o += pack(&geom, arrays[s.src].as_ref(), nvar, len, &sr[s.side], &mut p.buf[o..]);
+            }
+        }
+        for p in plan.recvs.iter_mut() {
+            p.buf.resize(slab * p.slabs.len(), 0.0);
+        }
+        let mut sent = 0u64;
+        scope(|sc| {
+            let mut reqs = Vec::with_capacity(plan.recvs.len() + plan.sends.len());
+            for p in plan.recvs.iter_mut() {
+                reqs.push(
+                    comm.process_at_rank(p.rank)
+                        .immediate_receive_into_with_tag(sc, &mut p.buf[..], tag),
+                );
+            }
+            let mut sreqs = Vec::with_capacity(plan.sends.len());
+            for p in plan.sends.iter() {
+                sent += p.buf.len() as u64;
+                sreqs.push(
+                    comm.process_at_rank(p.rank)
+                        .immediate_send_with_tag(sc, &p.buf[..], tag),
+                );
+            }
+            // Local copies overlap the messages.
+            for s in &plan.local {
+                copy_box(&geom, arrays, s.src, s.dst, nvar, len, &sr[s.side], &gr[s.side]);
+            }
+            for r in reqs {
+                r.wait();
+            }
+            for r in sreqs {
+                r.wait();
+            }
+        });
+        self.messages += plan.sends.len() as u64;
+        self.values_sent += sent;
+        for p in &plan.recvs {
+            let mut o = 0;
+            for s in &p.slabs {
+                o += unpack(&geom, arrays[s.dst].as_mut(), nvar, len, &gr[s.side], &p.buf[o..]);
+            }
+        }
+        for &(b, side, kind) in &plan.physical {
+            physical_fill(&geom, arrays[b].as_mut(), nvar, len, d, side, kind, &gr[side], signs);
+        }
+        self.plans[d] = plan;
+    }
+}
+
+fn pack(g: &BlockGeom, a: &[f64], nvar: usize, len: usize, r: &Range3, out: &mut [f64]) -> usize {
+    let mut o = 0;
+    let w = r[0][1] - r[0][0];
+    for v in 0..nvar {
+        for k in r[2][0]..r[2][1] {
+            for j in r[1][0]..r[1][1] {
+                let s = v * len + g.idx(r[0][0], j, k);
+                out[o..o + w].copy_from_slice(&a[s..s + w]);
+                o += w;
+            }
+        }
+    }
+    o
+}
+
+fn unpack(g: &BlockGeom, a: &mut [f64], nvar: usize, len: usize, r: &Range3, inp: &[f64]) -> usize {
+    let mut o = 0;
+    let w = r[0][1] - r[0][0];
+    for v in 0..nvar {
+        for k in r[2][0]..r[2][1] {
+            for j in r[1][0]..r[1][1] {
+                let s = v * len + g.idx(r[0][0], j, k);
+                a[s..s + w].copy_from_slice(&inp[o..o + w]);
+                o += w;
+            }
+        }
+    }
+    o
+}
+
+#[allow(clippy::too_many_arguments)]
+fn copy_box<T: AsRef<[f64]> + AsMut<[f64]>>(
+    g: &BlockGeom,
+    arrays: &mut [T],
+    src: usize,
+    dst: usize,
+    nvar: usize,
+    len: usize,
+    sr: &Range3,
+    dr: &Range3,
+) {
+    let w = sr[0][1] - sr[0][0];
+    let di = [
+        dr[0][0] as isize - sr[0][0] as isize,
+        dr[1][0] as isize - sr[1][0] as isize,
+        dr[2][0] as isize - sr[2][0] as isize,
+    ];
+    let shift = di[0] + g.nt[0] as isize * (di[1] + g.nt[1] as isize * di[2]);
+    for v in 0..nvar {
+        for k in sr[2][0]..sr[2][1] {
+            for j in sr[1][0]..sr[1][1] {
+                let s = v * len + g.idx(sr[0][0], j, k);
+                let t = (s as isize + shift) as usize;
+                if src == dst {
+                    arrays[dst].as_mut().copy_within(s..s + w, t);
+                } else {
+                    let (a, b) = if src < dst {
+                        let (lo, hi) = arrays.split_at_mut(dst);
+                        (lo[src].as_ref(), hi[0].as_mut())
+                    } else {
+                        let (lo, hi) = arrays.split_at_mut(src);
+                        (hi[0].as_ref(), lo[dst].as_mut())
+                    };
+                    b[t..t + w].copy_from_slice(&a[s..s + w]);
+                }
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn physical_fill(
+    g: &BlockGeom,
+    a: &mut [f64],
+    nvar: usize,
+    len: usize,
+    d: usize,
+    side: usize,
+    kind: Boundary,
+    gr: &Range3,
+    signs: &[f64],
+) {
+    let st = g.strides()[d] as isize;
+    let ng = g.ng[d];
+    // Ghost layer `q` (0 = next to the interior) and its source cell.
+    for v in 0..nvar {
+        let sign = if kind == Boundary::Reflecting { signs[v] } else { 1.0 };
+        for k in gr[2][0]..gr[2][1] {
+            for j in gr[1][0]..gr[1][1] {
+                for i in gr[0][0]..gr[0][1] {
+                    let c = [i, j, k];
+                    let l = c[d];
+                    // Distance of the ghost from the face: 0 for the first ghost.
+                    let q = if side == 0 { ng - 1 - l } else { l - (ng + g.n[d]) };
+                    let edge = if side == 0 { ng } else { ng + g.n[d] - 1 } as isize;
+                    let src_l = match kind {
+                        Boundary::Outflow => edge,
+                        Boundary::Reflecting => {
+                            if side == 0 {
+                                edge + q as isize
+                            } else {
+                                edge - q as isize
+                            }
+                        }
+                        Boundary::Periodic => unreachable!("periodic faces are exchanged"),
+                    };
+                    let t = g.idx(i, j, k);
+                    let s = (t as isize + (src_l - l as isize) * st) as usize;
+                    a[v * len + t] = sign * a[v * len + s];
+                }
+            }
+        }
+    }
+}

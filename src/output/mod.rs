@@ -1,0 +1,240 @@
+//! Output: GDF files written collectively through MPI-IO, the XDMF index, the run summary.
+//!
+//! The whole domain is one GDF grid, so a file does not depend on the decomposition: each
+//! rank writes the interior of its blocks as hyperslabs of `/data/grid_0000000000/<field>`
+//! (shape nz, ny, nx; x fastest). Files are written under a temporary name and renamed once
+//! complete and closed by every rank.
+
+pub mod h5par;
+pub mod xdmf;
+
+use std::path::{Path, PathBuf};
+
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+use crate::error::RunError;
+use crate::fluid::{Block, Fluids, EN, MX, RHO};
+use crate::mesh::Domain;
+use h5par::{BoxData, ParFile};
+
+/// Version of the software written into every file.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// What an output file records about the run besides the fields.
+#[derive(Debug, Clone)]
+pub struct OutputMeta<'a> {
+    /// Simulated time.
+    pub time: f64,
+    /// Step number.
+    pub step: u64,
+    /// Number of ranks.
+    pub nranks: u64,
+    /// Problem name.
+    pub problem: &'a str,
+}
+
+/// One cell-centred output field: its name, units and a function of a block's cell.
+struct FieldDef {
+    name: String,
+    units: &'static str,
+    long: String,
+    var0: usize,
+    kind: Quantity,
+}
+
+#[derive(Clone, Copy)]
+enum Quantity {
+    Density,
+    Velocity(usize),
+    Pressure(usize),
+}
+
+fn field_defs(fluids: &Fluids) -> Vec<FieldDef> {
+    let mut v = Vec::new();
+    for (fi, f) in fluids.list.iter().enumerate() {
+        v.push(FieldDef {
+            name: format!("{}_density", f.name),
+            units: "code_mass/code_length**3",
+            long: format!("{} density", f.name),
+            var0: f.var0,
+            kind: Quantity::Density,
+        });
+        for (q, ax) in ["x", "y", "z"].iter().enumerate() {
+            v.push(FieldDef {
+                name: format!("{}_velocity_{ax}", f.name),
+                units: "code_length/code_time",
+                long: format!("{} velocity {ax}", f.name),
+                var0: f.var0,
+                kind: Quantity::Velocity(q),
+            });
+        }
+        if f.has_pressure() {
+            v.push(FieldDef {
+                name: format!("{}_pressure", f.name),
+                units: "code_mass/(code_length*code_time**2)",
+                long: format!("{} pressure", f.name),
+                var0: f.var0,
+                kind: Quantity::Pressure(fi),
+            });
+        }
+    }
+    v
+}
+
+/// The file name of output number `n` (`<name>_NNNN.h5`).
+pub fn output_name(base: &str, n: u64) -> String {
+    format!("{base}_{n:04}.h5")
+}
+
+/// The temporary name a file is written under before it is complete.
+pub fn temp_path(final_path: &Path) -> PathBuf {
+    let name = final_path.file_name().unwrap().to_string_lossy();
+    final_path.with_file_name(format!(".{name}.part"))
+}
+
+/// Writes one GDF file of the state of `blocks` (this rank's) to `path`, collectively.
+pub fn write_gdf(
+    comm: &SimpleCommunicator,
+    path: &Path,
+    dom: &Domain,
+    fluids: &Fluids,
+    blocks: &[Block],
+    meta: &OutputMeta,
+) -> Result<(), RunError> {
+    let tmp = temp_path(path);
+    let res = write_gdf_inner(comm, &tmp, dom, fluids, blocks, meta);
+    // Agree on success before the file is renamed into place.
+    let ok_local = res.is_ok() as i32;
+    let mut ok = 0i32;
+    comm.all_reduce_into(&ok_local, &mut ok, mpi::collective::SystemOperation::min());
+    if ok == 0 {
+        if comm.rank() == 0 {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        return Err(res
+            .err()
+            .unwrap_or_else(|| RunError::Other(format!("writing '{}' failed on another rank", path.display()))));
+    }
+    if comm.rank() == 0 {
+        std::fs::rename(&tmp, path)
+            .map_err(|e| RunError::Other(format!("cannot move '{}' into place: {e}", tmp.display())))?;
+    }
+    comm.barrier();
+    Ok(())
+}
+
+fn write_gdf_inner(
+    comm: &SimpleCommunicator,
+    path: &Path,
+    dom: &Domain,
+    fluids: &Fluids,
+    blocks: &[Block],
+    meta: &OutputMeta,
+) -> Result<(), RunError> {
+    let ctx = |e: hdf5::Error| RunError::Other(format!("writing '{}': {e}", path.display()));
+    let f = ParFile::create(comm, path).map_err(ctx)?;
+    let root = f.file().as_group().map_err(ctx)?;
+    {
+        let g = f.file().create_group("gridded_data_format").map_err(ctx)?;
+        h5par::attr_str(&g, "data_software", "piernik-mpi").map_err(ctx)?;
+        h5par::attr_str(&g, "data_software_version", VERSION).map_err(ctx)?;
+        h5par::attr_f64(&g, "format_version", 1.0).map_err(ctx)?;
+    }
+    {
+        let g = f.file().create_group("simulation_parameters").map_err(ctx)?;
+        h5par::attr_f64(&g, "current_time", meta.time).map_err(ctx)?;
+        h5par::attr_f64_array(&g, "domain_left_edge", &dom.lo).map_err(ctx)?;
+        h5par::attr_f64_array(&g, "domain_right_edge", &dom.hi).map_err(ctx)?;
+        h5par::attr_i64_array(&g, "domain_dimensions", &dom.n.map(|x| x as i64)).map_err(ctx)?;
+        h5par::attr_i64(&g, "dimensionality", dom.ndim as i64).map_err(ctx)?;
+        let mut bc = [0i32; 6];
+        for d in 0..3 {
+            for s in 0..2 {
+                bc[2 * d + s] = dom.bc[d][s].gdf_code();
+            }
+        }
+        h5par::attr_i32_array(&g, "boundary_conditions", &bc).map_err(ctx)?;
+        h5par::attr_i64(&g, "num_ghost_zones", 0).map_err(ctx)?;
+        h5par::attr_i64(&g, "field_ordering", 1).map_err(ctx)?;
+        h5par::attr_i64(&g, "refine_by", 2).map_err(ctx)?;
+        h5par::attr_i64(&g, "geometry", 0).map_err(ctx)?;
+        h5par::attr_i64(&g, "cosmological_simulation", 0).map_err(ctx)?;
+        let uid = format!("piernik-mpi:{}:{:04}:{:.17e}", meta.problem, meta.step, meta.time);
+        h5par::attr_str(&g, "unique_identifier", &uid).map_err(ctx)?;
+    }
+    h5par::attr_u64(&root, "step", meta.step).map_err(ctx)?;
+    h5par::attr_u64(&root, "nranks", meta.nranks).map_err(ctx)?;
+    h5par::attr_str(&root, "problem", meta.problem).map_err(ctx)?;
+
+    let defs = field_defs(fluids);
+    {
+        let ft = f.file().create_group("field_types").map_err(ctx)?;
+        for fd in &defs {
+            let g = ft.create_group(&fd.name).map_err(ctx)?;
+            h5par::attr_str(&g, "field_units", fd.units).map_err(ctx)?;
+            h5par::attr_str(&g, "field_name", &fd.long).map_err(ctx)?;
+            h5par::attr_i64(&g, "staggering", 0).map_err(ctx)?;
+        }
+    }
+    f.write_small(&root, "grid_parent_id", &[1], &[-1i64]).map_err(ctx)?;
+    f.write_small(&root, "grid_level", &[1], &[0i64]).map_err(ctx)?;
+    f.write_small(&root, "grid_left_index", &[1, 3], &[0i64, 0, 0])
+        .map_err(ctx)?;
+    f.write_small(&root, "grid_dimensions", &[1, 3], &dom.n.map(|x| x as i64))
+        .map_err(ctx)?;
+    f.write_small(&root, "grid_particle_count", &[1, 1], &[0i64])
+        .map_err(ctx)?;
+
+    let data = f.file().create_group("data").map_err(ctx)?;
+    let grid = data.create_group("grid_0000000000").map_err(ctx)?;
+    let shape = [dom.n[2], dom.n[1], dom.n[0]];
+    let bufs_len: usize = blocks.first().map(|b| b.geom.n.iter().product()).unwrap_or(0);
+    let mut bufs: Vec<Vec<f64>> = blocks.iter().map(|_| vec![0.0; bufs_len]).collect();
+    for fd in &defs {
+        for (b, buf) in blocks.iter().zip(bufs.iter_mut()) {
+            fill_field(b, fluids, fd, buf);
+        }
+        let boxes: Vec<BoxData> = blocks
+            .iter()
+            .zip(bufs.iter())
+            .map(|(b, buf)| BoxData {
+                offset: [b.geom.off[2], b.geom.off[1], b.geom.off[0]],
+                dims: [b.geom.n[2], b.geom.n[1], b.geom.n[0]],
+                data: buf,
+            })
+            .collect();
+        f.write_boxes_f64(&grid, &fd.name, shape, &boxes).map_err(ctx)?;
+    }
+    drop(grid);
+    drop(data);
+    drop(root);
+    f.close().map_err(ctx)?;
+    Ok(())
+}
+
+/// The interior values of one output field of block `b`, x fastest.
+fn fill_field(b: &Block, fluids: &Fluids, fd: &FieldDef, out: &mut [f64]) {
+    let len = b.geom.len;
+    let u = &b.u;
+    let mut o = 0;
+    b.for_interior(|_, _, _, c| {
+        let rho = u[(fd.var0 + RHO) * len + c];
+        out[o] = match fd.kind {
+            Quantity::Density => rho,
+            Quantity::Velocity(q) => u[(fd.var0 + MX + q) * len + c] / rho,
+            Quantity::Pressure(fi) => {
+                let fl = &fluids.list[fi];
+                let m = [0, 1, 2].map(|q| u[(fd.var0 + MX + q) * len + c]);
+                let e = if fl.nvar > EN { u[(fd.var0 + EN) * len + c] } else { 0.0 };
+                fl.pressure(rho, m, e)
+            }
+        };
+        o += 1;
+    });
+}
+
+/// Names of the output fields of a scene (for the XDMF index).
+pub fn field_names(fluids: &Fluids) -> Vec<String> {
+    field_defs(fluids).into_iter().map(|f| f.name).collect()
+}

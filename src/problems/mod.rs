@@ -1,0 +1,99 @@
+//! Initial conditions, one file per problem, registered by name.
+//!
+//! A problem reads its own keys from `[problem]` (unknown keys refused), checks that the
+//! scene has the fluids it needs, and fills the interior cells of each block with conserved
+//! variables. Problems never see MPI: they get a block's geometry and fill it.
+
+use crate::config::{Config, FluidKind};
+use crate::error::{input_err, RunError};
+use crate::fluid::{Block, Fluid, Fluids, EN, MX, RHO};
+use crate::mesh::Domain;
+
+mod dust_fronts;
+mod dust_sine;
+mod sedov;
+mod sod;
+mod sound_wave;
+
+/// An initial condition.
+pub trait Problem: Send {
+    /// Fills the interior cells of `b` (ghosts are filled afterwards by the exchange).
+    fn init_block(&self, dom: &Domain, fluids: &Fluids, b: &mut Block);
+}
+
+/// Names of the registered problems.
+pub const NAMES: &[&str] = &["sod", "sound_wave", "sedov", "dust_sine", "dust_fronts"];
+
+/// Builds the problem the scene names, with its parameters checked.
+pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Problem>, RunError> {
+    let p = &cfg.problem.params;
+    Ok(match cfg.problem.name.as_str() {
+        "sod" => Box::new(sod::Sod::new(p, fluids, dom)?),
+        "sound_wave" => Box::new(sound_wave::SoundWave::new(p, fluids, dom)?),
+        "sedov" => Box::new(sedov::Sedov::new(p, fluids, dom)?),
+        "dust_sine" => Box::new(dust_sine::DustSine::new(p, fluids, dom)?),
+        "dust_fronts" => Box::new(dust_fronts::DustFronts::new(p, fluids, dom)?),
+        other => {
+            let hint = match crate::config::nearest(other, NAMES.iter().copied()) {
+                Some(n) => format!("; did you mean '{n}'?"),
+                None => String::new(),
+            };
+            return input_err(format!(
+                "problem.name = '{other}' is not a registered problem{hint} (registered: {})",
+                NAMES.join(", ")
+            ));
+        }
+    })
+}
+
+/// The fluid called `name`, which must exist and be of one of `kinds`.
+pub fn need_fluid<'a>(
+    fluids: &'a Fluids,
+    problem: &str,
+    name: &str,
+    kinds: &[FluidKind],
+) -> Result<&'a Fluid, RunError> {
+    let kinds_s: Vec<String> = kinds.iter().map(|k| format!("{k:?}").to_lowercase()).collect();
+    match fluids.get(name) {
+        Some(f) if kinds.contains(&f.kind) => Ok(f),
+        Some(f) => input_err(format!(
+            "problem '{problem}' needs [fluids.{name}] of kind {}, but it is {:?}",
+            kinds_s.join(" or "),
+            f.kind
+        )),
+        None => input_err(format!(
+            "problem '{problem}' needs a fluid [fluids.{name}] (kind = \"{}\")",
+            kinds_s[0]
+        )),
+    }
+}
+
+/// Sets cell `c` of `b` to the primitive state (density, velocity, pressure) of fluid `f`.
+/// The pressure is ignored for dust and isothermal gas.
+pub fn set_primitive(b: &mut Block, f: &Fluid, c: usize, rho: f64, v: [f64; 3], p: f64) {
+    let len = b.geom.len;
+    let m = v.map(|x| rho * x);
+    b.u[(f.var0 + RHO) * len + c] = rho;
+    for q in 0..3 {
+        b.u[(f.var0 + MX + q) * len + c] = m[q];
+    }
+    if f.kind == FluidKind::Adiabatic {
+        b.u[(f.var0 + EN) * len + c] = p / (f.gamma - 1.0) + 0.5 * (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]) / rho;
+    }
+}
+
+/// Parses a direction key ("x", "y", "z") into an axis index, checking it is in the domain.
+pub fn axis(key: &str, value: &str, dom: &Domain) -> Result<usize, RunError> {
+    let d = match value {
+        "x" => 0,
+        "y" => 1,
+        "z" => 2,
+        _ => return input_err(format!("problem.{key} = '{value}': must be \"x\", \"y\" or \"z\"")),
+    };
+    if !dom.active[d] {
+        return input_err(format!(
+            "problem.{key} = '{value}': the domain has only one cell along {value}; give domain.n more cells there"
+        ));
+    }
+    Ok(d)
+}

@@ -1,0 +1,128 @@
+//! Shared helpers of the integration tests: launching the code under mpirun, reading its
+//! outputs, and the exact solutions the runs are compared with.
+#![allow(dead_code)]
+
+pub mod exact;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// The problem file of a shipped problem.
+pub fn problem(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("run")
+        .join(name)
+        .join("problem.toml")
+}
+
+/// The binary under test.
+pub fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_piernik-mpi")
+}
+
+/// A command that runs the code on `ranks` ranks through mpirun (with a time-out so a
+/// deadlock fails the test instead of hanging it).
+pub fn mpirun(ranks: usize) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args(["--oversubscribe", "--timeout", "600", "-n", &ranks.to_string()])
+        .args(["--mca", "mpi_yield_when_idle", "1"])
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_pml", "ob1")
+        .env("OMPI_MCA_btl", "self,vader")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+        .stdin(Stdio::null())
+        .arg(bin());
+    c
+}
+
+/// Runs `problem` on `ranks` ranks with `sets` overrides into `out`; returns the process
+/// output (any exit code).
+pub fn run_raw(ranks: usize, problem: &Path, sets: &[&str], out: &Path) -> Output {
+    let mut c = mpirun(ranks);
+    c.arg(problem).arg("-q").arg("-o").arg(out);
+    for s in sets {
+        c.arg("--set").arg(s);
+    }
+    c.output().expect("cannot start mpirun")
+}
+
+/// Runs and requires success.
+pub fn run_ok(ranks: usize, problem: &Path, sets: &[&str], out: &Path) -> Output {
+    let o = run_raw(ranks, problem, sets, out);
+    assert!(
+        o.status.success(),
+        "run of {} on {ranks} ranks with {sets:?} failed: {:?}\nstdout:\n{}\nstderr:\n{}",
+        problem.display(),
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// A fresh temporary folder.
+pub fn tmp() -> tempfile::TempDir {
+    tempfile::Builder::new().prefix("piernik-test-").tempdir().unwrap()
+}
+
+/// The path of output number `n` of base name `base` in `dir`.
+pub fn out_file(dir: &Path, base: &str, n: u32) -> PathBuf {
+    dir.join(format!("{base}_{n:04}.h5"))
+}
+
+/// Reads a field of a GDF output as a flat vector (x fastest).
+pub fn field(file: &Path, name: &str) -> Vec<f64> {
+    let f = hdf5::File::open(file).unwrap_or_else(|e| panic!("open {}: {e}", file.display()));
+    let ds = f
+        .dataset(&format!("data/grid_0000000000/{name}"))
+        .unwrap_or_else(|e| panic!("{name} in {}: {e}", file.display()));
+    ds.read_raw::<f64>().unwrap()
+}
+
+/// The names of all fields of an output.
+pub fn field_names(file: &Path) -> Vec<String> {
+    let f = hdf5::File::open(file).unwrap();
+    f.group("data/grid_0000000000").unwrap().member_names().unwrap()
+}
+
+/// `current_time` of an output.
+pub fn time_of(file: &Path) -> f64 {
+    let f = hdf5::File::open(file).unwrap();
+    f.group("simulation_parameters")
+        .unwrap()
+        .attr("current_time")
+        .unwrap()
+        .read_scalar::<f64>()
+        .unwrap()
+}
+
+/// The run summary as JSON.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    let t = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    serde_json::from_str(&t).unwrap()
+}
+
+/// Mean absolute difference.
+pub fn l1(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() / a.len() as f64
+}
+
+/// Asserts two field sets are identical to the last bit.
+pub fn assert_bitwise(a: &Path, b: &Path, what: &str) {
+    let na = field_names(a);
+    assert_eq!(na, field_names(b), "{what}: field lists differ");
+    for n in &na {
+        let (x, y) = (field(a, n), field(b, n));
+        assert_eq!(x.len(), y.len());
+        let diff = x.iter().zip(&y).position(|(p, q)| p.to_bits() != q.to_bits());
+        assert!(
+            diff.is_none(),
+            "{what}: field {n} differs at index {:?}: {} vs {}",
+            diff,
+            x[diff.unwrap()],
+            y[diff.unwrap()]
+        );
+    }
+}
