@@ -158,6 +158,12 @@ pub struct Summary {
     pub floors: std::collections::BTreeMap<String, [u64; 2]>,
     /// Largest |velocity component| over the run (checked states), per fluid.
     pub max_velocity: std::collections::BTreeMap<String, f64>,
+    /// Wall seconds of rank 0 in ghost exchanges (communication and boundary fills).
+    pub exchange_s: f64,
+    /// Wall seconds of rank 0 writing outputs.
+    pub io_s: f64,
+    /// Cell updates per wall second of the steps alone (outputs excluded).
+    pub cell_updates_per_s_steps: f64,
 }
 
 /// A simulation in progress on this rank.
@@ -180,6 +186,10 @@ pub struct Sim<'c> {
     outputs: Vec<xdmf::Entry>,
     /// Largest |velocity component| seen so far, per fluid.
     pub vmax: Vec<f64>,
+    /// Wall seconds spent in ghost exchanges.
+    pub exchange_s: f64,
+    /// Wall seconds spent writing outputs.
+    pub io_s: f64,
     out_dir: PathBuf,
     base: String,
 }
@@ -223,6 +233,8 @@ impl<'c> Sim<'c> {
             step: 0,
             outputs: Vec::new(),
             vmax: vec![0.0; nf],
+            exchange_s: 0.0,
+            io_s: 0.0,
             out_dir,
             base,
         }
@@ -262,57 +274,47 @@ impl<'c> Sim<'c> {
     }
 
     /// The largest stable step of this rank's cells (CFL over every fluid and sweep
-    /// direction), and the first cell that is not physical, if any.
+    /// direction), the largest |velocity component| per fluid, and the first cell that is
+    /// not physical, if any.
     fn scan(&self) -> (f64, Vec<f64>, Option<Failure>) {
         let dom = &self.setup.dom;
+        let inv_dx = dom.dx.map(|x| 1.0 / x);
         let mut max_rate = 0.0f64;
         let mut vmax = vec![0.0f64; self.setup.fluids.list.len()];
         for b in &self.blocks {
-            let len = b.geom.len;
+            let g = &b.geom;
+            let len = g.len;
             for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
-                let vm = &mut vmax[fi];
-                let mut fail: Option<([usize; 3], String)> = None;
-                b.for_interior(|i, j, k, c| {
-                    if fail.is_some() {
-                        return;
+                let var = |q: usize| &b.u[(fl.var0 + q) * len..(fl.var0 + q + 1) * len];
+                let (rho, mx, my, mz) = (var(RHO), var(MX), var(MX + 1), var(MX + 2));
+                let en = if fl.nvar > EN { var(EN) } else { rho };
+                let par = ScanPar {
+                    kind: fl.kind,
+                    gm1: fl.gamma - 1.0,
+                    gamma: fl.gamma,
+                    cs_iso: fl.cs_iso,
+                    smooth: fl.freezing_smooth,
+                    act_inv_dx: [0, 1, 2].map(|q| if dom.active[q] { inv_dx[q] } else { 0.0 }),
+                };
+                let mut ok = true;
+                let (mut rate, mut vm) = (0.0f64, 0.0f64);
+                for k in g.ng[2]..g.ng[2] + g.n[2] {
+                    for j in g.ng[1]..g.ng[1] + g.n[1] {
+                        let a = g.idx(g.ng[0], j, k);
+                        let r = a..a + g.n[0];
+                        let row = [&rho[r.clone()], &mx[r.clone()], &my[r.clone()], &mz[r.clone()], &en[r]];
+                        let (r1, v1, ok1) = match fl.kind {
+                            FluidKind::Adiabatic => scan_row::<0>(&par, row),
+                            FluidKind::Isothermal => scan_row::<1>(&par, row),
+                            FluidKind::Dust => scan_row::<2>(&par, row),
+                        };
+                        rate = rate.max(r1);
+                        vm = vm.max(v1);
+                        ok &= ok1;
                     }
-                    let rho = b.u[(fl.var0 + RHO) * len + c];
-                    let m = [0, 1, 2].map(|q| b.u[(fl.var0 + MX + q) * len + c]);
-                    let e = if fl.nvar > EN {
-                        b.u[(fl.var0 + EN) * len + c]
-                    } else {
-                        0.0
-                    };
-                    let p = fl.pressure(rho, m, e);
-                    let bad = if !rho.is_finite() || !m.iter().all(|x| x.is_finite()) || !p.is_finite() {
-                        Some("a NaN or infinite value".to_string())
-                    } else if rho <= 0.0 {
-                        Some(format!("non-positive density {rho:e}"))
-                    } else if p < 0.0 {
-                        Some(format!("negative pressure {p:e}"))
-                    } else {
-                        None
-                    };
-                    if let Some(w) = bad {
-                        fail = Some(([i, j, k], w));
-                        return;
-                    }
-                    let cs = match fl.kind {
-                        FluidKind::Adiabatic => (fl.gamma * p / rho).sqrt(),
-                        FluidKind::Isothermal => fl.cs_iso,
-                        FluidKind::Dust => 0.0,
-                    };
-                    for d in 0..3 {
-                        if dom.active[d] {
-                            let v = m[d] / rho;
-                            *vm = vm.max(v.abs());
-                            let c = freezing(v, cs, fl.freezing_smooth);
-                            max_rate = max_rate.max(c / dom.dx[d]);
-                        }
-                    }
-                });
-                if let Some((ijk, what)) = fail {
-                    let g = &b.geom;
+                }
+                if !ok {
+                    let (ijk, what) = self.find_failure(b, fl);
                     let cell = [0, 1, 2].map(|d| g.off[d] + ijk[d] - g.ng[d]);
                     return (
                         0.0,
@@ -325,6 +327,8 @@ impl<'c> Sim<'c> {
                         }),
                     );
                 }
+                max_rate = max_rate.max(rate);
+                vmax[fi] = vmax[fi].max(vm);
             }
         }
         let dt = if max_rate > 0.0 {
@@ -333,6 +337,38 @@ impl<'c> Sim<'c> {
             f64::INFINITY
         };
         (dt, vmax, None)
+    }
+
+    /// The first interior cell of fluid `fl` in block `b` that is not physical, and why.
+    fn find_failure(&self, b: &Block, fl: &crate::fluid::Fluid) -> ([usize; 3], String) {
+        let len = b.geom.len;
+        let mut found = None;
+        b.for_interior(|i, j, k, c| {
+            if found.is_some() {
+                return;
+            }
+            let rho = b.u[(fl.var0 + RHO) * len + c];
+            let m = [0, 1, 2].map(|q| b.u[(fl.var0 + MX + q) * len + c]);
+            let e = if fl.nvar > EN {
+                b.u[(fl.var0 + EN) * len + c]
+            } else {
+                0.0
+            };
+            let p = fl.pressure(rho, m, e);
+            let bad = if !rho.is_finite() || !m.iter().all(|x| x.is_finite()) || !p.is_finite() {
+                Some("a NaN or infinite value".to_string())
+            } else if rho <= 0.0 {
+                Some(format!("non-positive density {rho:e}"))
+            } else if p < 0.0 {
+                Some(format!("negative pressure {p:e}"))
+            } else {
+                None
+            };
+            if let Some(w) = bad {
+                found = Some(([i, j, k], w));
+            }
+        });
+        found.unwrap_or(([b.geom.ng[0], b.geom.ng[1], b.geom.ng[2]], "an unphysical state".into()))
     }
 
     /// The agreed time step and, if any rank found an unphysical cell, the failure message.
@@ -426,6 +462,13 @@ impl<'c> Sim<'c> {
 
     /// Writes the next numbered output and updates the XDMF index.
     pub fn output(&mut self) -> Result<(), RunError> {
+        let t0 = Instant::now();
+        let r = self.output_inner();
+        self.io_s += t0.elapsed().as_secs_f64();
+        r
+    }
+
+    fn output_inner(&mut self) -> Result<(), RunError> {
         let n = self.outputs.len() as u64;
         let name = output::output_name(&self.base, n);
         let path = self.out_dir.join(&name);
@@ -453,6 +496,77 @@ impl<'c> Sim<'c> {
         self.write_output(&path)?;
         Ok(path)
     }
+}
+
+/// Constants of the health and CFL scan of one fluid.
+struct ScanPar {
+    kind: FluidKind,
+    gm1: f64,
+    gamma: f64,
+    cs_iso: f64,
+    smooth: f64,
+    /// 1/dx per dimension, 0 for inactive ones.
+    act_inv_dx: [f64; 3],
+}
+
+/// Largest signal rate c/dx, largest |v| and "all cells physical" over one row of cells
+/// (`row` = density, three momenta, energy; `K` 0 adiabatic, 1 isothermal, 2 dust). Eight
+/// lanes are accumulated separately so that the loop vectorises.
+#[inline(always)]
+fn scan_row<const K: u8>(p: &ScanPar, row: [&[f64]; 5]) -> (f64, f64, bool) {
+    let n = row[0].len();
+    let mut rate = [0.0f64; 8];
+    let mut vmax = [0.0f64; 8];
+    let mut ok = [true; 8];
+    assert!(row.iter().all(|r| r.len() == n));
+    let cell = |i: usize| -> (f64, f64, bool) {
+        // SAFETY: i < n, and every row slice has length n (asserted above).
+        let (d, px, py, pz, e) = unsafe {
+            (
+                *row[0].get_unchecked(i),
+                *row[1].get_unchecked(i),
+                *row[2].get_unchecked(i),
+                *row[3].get_unchecked(i),
+                *row[4].get_unchecked(i),
+            )
+        };
+        let ir = 1.0 / d;
+        let v = [px * ir, py * ir, pz * ir];
+        let (pr, cs) = match K {
+            0 => {
+                let pr = p.gm1 * (e - 0.5 * (px * v[0] + py * v[1] + pz * v[2]));
+                (pr, (p.gamma * pr * ir).max(0.0).sqrt())
+            }
+            1 => (0.0, p.cs_iso),
+            _ => (0.0, 0.0),
+        };
+        let c = [0, 1, 2].map(|q| p.act_inv_dx[q] * freezing(v[q], cs, p.smooth));
+        let sel = |a: f64, b: f64| if a > b { a } else { b };
+        let cr = sel(sel(c[0], c[1]), c[2]);
+        let vv = sel(sel(v[0].abs(), v[1].abs()), v[2].abs());
+        // Comparisons are false for NaN, so a NaN anywhere clears the flag.
+        let good = (d > 0.0) & (pr >= 0.0) & (cr < f64::INFINITY) & (e.abs() < f64::INFINITY) & (vv < f64::INFINITY);
+        (cr, vv, good)
+    };
+    let _ = p.kind;
+    let chunks = n / 8;
+    for c in 0..chunks {
+        for l in 0..8 {
+            let (cr, vv, good) = cell(c * 8 + l);
+            rate[l] = if cr > rate[l] { cr } else { rate[l] };
+            vmax[l] = if vv > vmax[l] { vv } else { vmax[l] };
+            ok[l] &= good;
+        }
+    }
+    for i in chunks * 8..n {
+        let (cr, vv, good) = cell(i);
+        rate[0] = rate[0].max(cr);
+        vmax[0] = vmax[0].max(vv);
+        ok[0] &= good;
+    }
+    let r = rate.iter().fold(0.0f64, |a, &b| a.max(b));
+    let v = vmax.iter().fold(0.0f64, |a, &b| a.max(b));
+    (r, v, ok.iter().all(|&x| x))
 }
 
 #[derive(Debug, Default, Clone, Copy)]
@@ -676,6 +790,13 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
             .zip(&sim.vmax)
             .map(|(f, v)| (f.name.clone(), *v))
             .collect(),
+        exchange_s: sim.exchange_s,
+        io_s: sim.io_s,
+        cell_updates_per_s_steps: if wall > sim.io_s {
+            ncells as f64 * sim.step as f64 / (wall - sim.io_s)
+        } else {
+            0.0
+        },
     };
     if rank == 0 {
         let path = out_dir.join("summary.json");

@@ -1,24 +1,17 @@
-//! Dimensional splitting: lines of cells are taken out of the blocks into pencil bundles, the
-//! RTVD kernel advances them, and the interior is put back.
+//! Dimensional splitting: one directional sweep of one fluid over one block.
 //!
-//! x sweeps take one row at a time (a contiguous line, W = 1); y and z sweeps take a tile of
-//! [`TILE`] neighbouring x cells at once (W = TILE), so every copy moves contiguous runs and
-//! the kernel's inner loops run along x. Floors are applied when the interior is put back.
+//! The sweep hands the RTVD kernel its lines in place in the block array (see
+//! [`crate::rtvd::Lines`]): an x sweep one plane of interior rows at a time, a y sweep the
+//! interior x cells of a plane as lanes, a z sweep those of a row of planes. Floors are
+//! applied to the interior afterwards, when the fluid has any.
 
 use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
 use crate::mesh::Domain;
-use crate::rtvd::{rtvd_step, Adiabatic, Dust, Isothermal, Limiter, Workspace};
+use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Isothermal, Limiter, Lines, Workspace};
 
-/// Width of the pencil bundles of y and z sweeps (x cells side by side).
-pub const TILE: usize = 16;
-
-/// Scratch space of the sweeps: the bundle and the kernel's work arrays.
-#[derive(Debug, Default)]
-pub struct SweepWork {
-    buf: Vec<f64>,
-    ws: Workspace,
-}
+/// Scratch space of the sweeps.
+pub type SweepWork = Workspace;
 
 /// Floors applied during a sweep, per fluid (density, pressure).
 #[derive(Debug, Default, Clone, Copy)]
@@ -55,100 +48,89 @@ pub fn sweep_block(
     floors: &mut FloorCount,
 ) {
     let smooth = fl.freezing_smooth;
+    let dtdx = dt / dom.dx[d];
     match fl.kind {
         FluidKind::Adiabatic => {
             let e = Adiabatic {
                 gamma: fl.gamma,
                 smooth,
             };
-            sweep_generic::<5, _>(dom, b, fl, d, dt, work, floors, |u, l, w, dtdx, ws| {
-                rtvd_step::<5, _>(&e, limiter, u, l, w, dtdx, ws)
+            for_lines::<5>(b, fl, d, |u, len, vars, lines| {
+                rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work)
             })
         }
         FluidKind::Isothermal => {
             let e = Isothermal { cs: fl.cs_iso, smooth };
-            sweep_generic::<4, _>(dom, b, fl, d, dt, work, floors, |u, l, w, dtdx, ws| {
-                rtvd_step::<4, _>(&e, limiter, u, l, w, dtdx, ws)
+            for_lines::<4>(b, fl, d, |u, len, vars, lines| {
+                rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work)
             })
         }
-        FluidKind::Dust => sweep_generic::<4, _>(dom, b, fl, d, dt, work, floors, |u, l, w, dtdx, ws| {
-            rtvd_step::<4, _>(&Dust, limiter, u, l, w, dtdx, ws)
+        FluidKind::Dust => for_lines::<4>(b, fl, d, |u, len, vars, lines| {
+            rtvd_lines(&Dust, limiter, u, len, vars, lines, dtdx, work)
         }),
+    }
+    if fl.density_floor > 0.0 || fl.pressure_floor > 0.0 {
+        let g = b.geom.clone();
+        for k in g.ng[2]..g.ng[2] + g.n[2] {
+            for j in g.ng[1]..g.ng[1] + g.n[1] {
+                for i in g.ng[0]..g.ng[0] + g.n[0] {
+                    apply_floors(b, fl, g.idx(i, j, k), floors);
+                }
+            }
+        }
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn sweep_generic<const N: usize, K>(
-    dom: &Domain,
+/// Calls `kernel` on every set of lines of a sweep of block `b` along `d`.
+fn for_lines<const N: usize>(
     b: &mut Block,
     fl: &Fluid,
     d: usize,
-    dt: f64,
-    work: &mut SweepWork,
-    floors: &mut FloorCount,
-    kernel: K,
-) where
-    K: Fn(&mut [f64], usize, usize, f64, &mut Workspace),
-{
+    mut kernel: impl FnMut(&mut [f64], usize, &[usize; N], &Lines),
+) {
     let g = b.geom.clone();
-    let len = g.len;
-    let dtdx = dt / dom.dx[d];
-    let l = g.nt[d];
-    let ng = g.ng[d];
     let vars: [usize; N] = std::array::from_fn(|v| var_map(fl, d, v));
-    let st = g.strides()[d];
-    // The two transverse loops, and the tile width along x.
-    let (w_max, outer): (usize, [usize; 2]) = match d {
-        0 => (1, [1, 2]),
-        1 => (TILE, [0, 2]),
-        _ => (TILE, [0, 1]),
-    };
-    let SweepWork { buf, ws } = work;
-    if buf.len() < N * l * w_max {
-        buf.resize(N * l * w_max, 0.0);
-    }
-    let (o1, o2) = (outer[0], outer[1]);
-    // For d = 0 the loops are (j, k); for d = 1, 2 the first loop runs over x tiles.
-    let mut a = g.ng[o1];
-    while a < g.ng[o1] + g.n[o1] {
-        let w = if d == 0 { 1 } else { TILE.min(g.ng[0] + g.n[0] - a) };
-        for c in g.ng[o2]..g.ng[o2] + g.n[o2] {
-            // First cell of the bundle (line index 0, lane 0).
-            let mut ijk = [0usize; 3];
-            ijk[o1] = a;
-            ijk[o2] = c;
-            ijk[d] = 0;
-            let base = g.idx(ijk[0], ijk[1], ijk[2]);
-            let m = l * w;
-            let bb = &mut buf[..N * m];
-            // Gather.
-            for (v, &bv) in vars.iter().enumerate() {
-                let src = &b.u[bv * len..(bv + 1) * len];
-                let dstv = &mut bb[v * m..(v + 1) * m];
-                for li in 0..l {
-                    let s = base + li * st;
-                    dstv[li * w..(li + 1) * w].copy_from_slice(&src[s..s + w]);
-                }
-            }
-            kernel(bb, l, w, dtdx, ws);
-            // Scatter the interior.
-            for (v, &bv) in vars.iter().enumerate() {
-                let dst = &mut b.u[bv * len..(bv + 1) * len];
-                let srcv = &bb[v * m..(v + 1) * m];
-                for li in ng..ng + g.n[d] {
-                    let s = base + li * st;
-                    dst[s..s + w].copy_from_slice(&srcv[li * w..(li + 1) * w]);
-                }
-            }
-            if fl.density_floor > 0.0 || fl.pressure_floor > 0.0 {
-                for li in ng..ng + g.n[d] {
-                    for q in 0..w {
-                        apply_floors(b, fl, base + li * st + q, floors);
-                    }
-                }
+    let (nt0, s2) = (g.nt[0], g.nt[0] * g.nt[1]);
+    let ks = g.ng[2]..g.ng[2] + g.n[2];
+    match d {
+        0 => {
+            for k in ks {
+                let start = g.idx(g.ng[0], g.ng[1], k);
+                let end = g.idx(g.ng[0] + g.n[0] - 1, g.ng[1] + g.n[1] - 1, k) + 1;
+                let lines = Lines {
+                    base: start - 3,
+                    stride: 1,
+                    lanes: 1,
+                    l0: 3,
+                    l1: 3 + end - start,
+                };
+                kernel(&mut b.u, g.len, &vars, &lines);
             }
         }
-        a += w;
+        1 => {
+            for k in ks {
+                let lines = Lines {
+                    base: k * s2 + g.ng[0],
+                    stride: nt0,
+                    lanes: g.n[0],
+                    l0: g.ng[1],
+                    l1: g.ng[1] + g.n[1],
+                };
+                kernel(&mut b.u, g.len, &vars, &lines);
+            }
+        }
+        _ => {
+            for j in g.ng[1]..g.ng[1] + g.n[1] {
+                let lines = Lines {
+                    base: j * nt0 + g.ng[0],
+                    stride: s2,
+                    lanes: g.n[0],
+                    l0: g.ng[2],
+                    l1: g.ng[2] + g.n[2],
+                };
+                kernel(&mut b.u, g.len, &vars, &lines);
+            }
+        }
     }
 }
 

@@ -333,33 +333,56 @@ fn physical_fill(
     gr: &Range3,
     signs: &[f64],
 ) {
-    let st = g.strides()[d] as isize;
     let ng = g.ng[d];
-    // Ghost layer `q` (0 = next to the interior) and its source cell.
+    // Ghost layer q (0 = next to the face) along d, and the interior layer it copies.
+    let layer = |q: usize| -> (usize, usize) {
+        let (ghost, edge) = if side == 0 {
+            (ng - 1 - q, ng)
+        } else {
+            (ng + g.n[d] + q, ng + g.n[d] - 1)
+        };
+        let src = match kind {
+            Boundary::Outflow => edge,
+            Boundary::Reflecting => {
+                if side == 0 {
+                    edge + q
+                } else {
+                    edge - q
+                }
+            }
+            Boundary::Periodic => unreachable!("periodic faces are exchanged"),
+        };
+        (ghost, src)
+    };
     for v in 0..nvar {
         let sign = if kind == Boundary::Reflecting { signs[v] } else { 1.0 };
+        let off = v * len;
         for k in gr[2][0]..gr[2][1] {
             for j in gr[1][0]..gr[1][1] {
-                for i in gr[0][0]..gr[0][1] {
-                    let c = [i, j, k];
+                if d == 0 {
+                    let row = off + g.idx(0, j, k);
+                    for q in 0..ng {
+                        let (lg, ls) = layer(q);
+                        a[row + lg] = sign * a[row + ls];
+                    }
+                } else {
+                    let (i0, i1) = (gr[0][0], gr[0][1]);
+                    let mut c = [i0, j, k];
                     let l = c[d];
-                    // Distance of the ghost from the face: 0 for the first ghost.
                     let q = if side == 0 { ng - 1 - l } else { l - (ng + g.n[d]) };
-                    let edge = if side == 0 { ng } else { ng + g.n[d] - 1 } as isize;
-                    let src_l = match kind {
-                        Boundary::Outflow => edge,
-                        Boundary::Reflecting => {
-                            if side == 0 {
-                                edge + q as isize
-                            } else {
-                                edge - q as isize
-                            }
+                    let (lg, ls) = layer(q);
+                    debug_assert_eq!(lg, l);
+                    c[d] = ls;
+                    let t = off + g.idx(i0, j, k);
+                    let s = off + g.idx(c[0], c[1], c[2]);
+                    let w = i1 - i0;
+                    if sign == 1.0 {
+                        a.copy_within(s..s + w, t);
+                    } else {
+                        for x in 0..w {
+                            a[t + x] = sign * a[s + x];
                         }
-                        Boundary::Periodic => unreachable!("periodic faces are exchanged"),
-                    };
-                    let t = g.idx(i, j, k);
-                    let s = (t as isize + (src_l - l as isize) * st) as usize;
-                    a[v * len + t] = sign * a[v * len + s];
+                    }
                 }
             }
         }

@@ -14,10 +14,13 @@
 //!
 //! No division by c appears, so c = 0 (dust at rest) is allowed.
 //!
-//! The kernel works on a *pencil bundle*: `W` independent lines of length `L`, stored
-//! variable-major and then line-index-major, `buf[v * (L W) + l W + w]`. Neighbours along a
-//! line are `W` apart, so the inner loops run over contiguous memory for any sweep direction
-//! (W = 1 for x sweeps, W = a tile of x cells for y and z sweeps) and vectorise.
+//! The kernel works on a set of [`Lines`] of a block array: `lanes` independent lines side by
+//! side (contiguous in memory), `stride` apart along the line. It copies them into packed
+//! scratch arrays (line-major, lanes fastest), so that every inner loop runs over contiguous
+//! memory with the neighbour `lanes` away and vectorises, and writes the advanced lines back.
+//! An x sweep passes a whole plane of interior rows as one long line of unit stride (the
+//! stencil is 3 cells wide and blocks have 4 ghost cells, so interior cells never see the
+//! next row); y and z sweeps pass the interior x cells of a plane or row as lanes.
 
 use serde::Deserialize;
 
@@ -134,10 +137,11 @@ impl LineFlux<5> for Adiabatic {
     #[inline(always)]
     fn flux(&self, u: &[f64; 5]) -> ([f64; 5], f64) {
         let [rho, mn, m1, m2, e] = *u;
-        let v = mn / rho;
-        let ek = 0.5 * (mn * mn + m1 * m1 + m2 * m2) / rho;
+        let ir = 1.0 / rho;
+        let v = mn * ir;
+        let ek = 0.5 * (mn * mn + m1 * m1 + m2 * m2) * ir;
         let p = (self.gamma - 1.0) * (e - ek);
-        let cs = (self.gamma * p / rho).max(0.0).sqrt();
+        let cs = (self.gamma * p * ir).max(0.0).sqrt();
         let c = freezing(v, cs, self.smooth);
         ([mn, mn * v + p, m1 * v, m2 * v, (e + p) * v], c)
     }
@@ -163,7 +167,24 @@ impl LineFlux<4> for Dust {
     }
 }
 
-/// Scratch arrays of the kernel, sized once for the largest bundle and reused.
+/// Where the kernel's lines lie in a block array: lane `q` of line `l` is element
+/// `base + l * stride + q` of every variable (variables `vstride` apart). Lines `l0 .. l1`
+/// are advanced; the kernel reads three more lines on each side.
+#[derive(Debug, Clone, Copy)]
+pub struct Lines {
+    /// Element of lane 0 of line 0.
+    pub base: usize,
+    /// Distance between neighbouring cells along a line.
+    pub stride: usize,
+    /// Number of independent lines side by side (contiguous in memory).
+    pub lanes: usize,
+    /// First line advanced.
+    pub l0: usize,
+    /// One past the last line advanced.
+    pub l1: usize,
+}
+
+/// Scratch arrays of the kernel, sized once for the largest set of lines and reused.
 #[derive(Debug, Default, Clone)]
 pub struct Workspace {
     uh: Vec<f64>,
@@ -175,15 +196,15 @@ pub struct Workspace {
 impl Workspace {
     fn ensure(&mut self, n: usize) {
         if self.uh.len() < n {
-            self.uh.resize(n, 0.0);
-            self.fr.resize(n, 0.0);
-            self.fl.resize(n, 0.0);
-            self.flux.resize(n, 0.0);
+            for a in [&mut self.uh, &mut self.fr, &mut self.fl, &mut self.flux] {
+                a.resize(n, 0.0);
+            }
         }
     }
 }
 
-/// Split fluxes F_R, F_L of every cell in `lo..hi` of a bundle (`m` entries per variable).
+/// Split fluxes F_R = (c u + F)/2, F_L = (c u - F)/2 of packed cells `lo .. hi` (`m` per
+/// variable).
 #[inline(always)]
 fn split_fluxes<const N: usize, E: LineFlux<N>>(
     eos: &E,
@@ -209,6 +230,8 @@ fn split_fluxes<const N: usize, E: LineFlux<N>>(
     }
 }
 
+/// Second-order face fluxes at faces i+1/2 for packed cells `lo .. hi`: the upwinded F_R and
+/// F_L, each corrected by half its limited difference.
 #[inline(always)]
 fn second_order_flux<L: Lim>(fr: &[f64], fl: &[f64], flux: &mut [f64], s: usize, lo: usize, hi: usize) {
     assert!(lo >= s && hi + 2 * s <= fr.len() && fr.len() == fl.len() && flux.len() >= hi);
@@ -228,24 +251,26 @@ fn second_order_flux<L: Lim>(fr: &[f64], fl: &[f64], flux: &mut [f64], s: usize,
     }
 }
 
-/// Advances a bundle of `w` lines of length `l` (variables in sweep order, layout as in the
-/// module doc) by one RTVD step of `dt`, with `dtdx = dt / dx`. Only cells at least 3 from
-/// either end of each line are valid afterwards; the caller keeps [`crate::mesh::NG`] >= 3
-/// ghost cells at each end.
-pub fn rtvd_step<const N: usize, E: LineFlux<N>>(
+/// Advances lines `lines.l0 .. lines.l1` of the block array `u` by one RTVD step of `dt`
+/// (`dtdx = dt / dx`), in place. `vars` are the block variables in sweep order (density,
+/// normal momentum, transverse momenta, energy), `vstride` the distance between variables.
+/// The three lines beyond each end are read, not written.
+#[allow(clippy::too_many_arguments)]
+pub fn rtvd_lines<const N: usize, E: LineFlux<N>>(
     eos: &E,
     limiter: Limiter,
     u: &mut [f64],
-    l: usize,
-    w: usize,
+    vstride: usize,
+    vars: &[usize; N],
+    lines: &Lines,
     dtdx: f64,
     ws: &mut Workspace,
 ) {
     match limiter {
-        Limiter::VanLeer => rtvd_step_lim::<N, E, VanLeerL>(eos, u, l, w, dtdx, ws),
-        Limiter::Minmod => rtvd_step_lim::<N, E, MinmodL>(eos, u, l, w, dtdx, ws),
-        Limiter::Moncen => rtvd_step_lim::<N, E, MoncenL>(eos, u, l, w, dtdx, ws),
-        Limiter::Superbee => rtvd_step_lim::<N, E, SuperbeeL>(eos, u, l, w, dtdx, ws),
+        Limiter::VanLeer => rtvd_lines_lim::<N, E, VanLeerL>(eos, u, vstride, vars, lines, dtdx, ws),
+        Limiter::Minmod => rtvd_lines_lim::<N, E, MinmodL>(eos, u, vstride, vars, lines, dtdx, ws),
+        Limiter::Moncen => rtvd_lines_lim::<N, E, MoncenL>(eos, u, vstride, vars, lines, dtdx, ws),
+        Limiter::Superbee => rtvd_lines_lim::<N, E, SuperbeeL>(eos, u, vstride, vars, lines, dtdx, ws),
     }
 }
 
@@ -282,23 +307,63 @@ impl Lim for SuperbeeL {
     }
 }
 
-fn rtvd_step_lim<const N: usize, E: LineFlux<N>, L: Lim>(
+/// Calls `f(p, g)` for packed cells `lo .. hi` (multiples of `w`: whole lines), `g` being
+/// the cell's offset in the block array from the first line read. Lines that lie back to
+/// back (`stride == w`) are walked as one contiguous run.
+#[inline(always)]
+fn each_cell(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usize, usize)) {
+    if stride == w {
+        for p in lo..hi {
+            f(p, p);
+        }
+    } else {
+        for li in lo / w..hi / w {
+            let (pb, gb) = (li * w, li * stride);
+            for q in 0..w {
+                f(pb + q, gb + q);
+            }
+        }
+    }
+}
+
+fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     eos: &E,
     u: &mut [f64],
-    l: usize,
-    w: usize,
+    vstride: usize,
+    vars: &[usize; N],
+    lines: &Lines,
     dtdx: f64,
     ws: &mut Workspace,
 ) {
-    let m = l * w;
+    assert!(lines.l0 >= 3 && lines.l1 > lines.l0);
+    let w = lines.lanes;
     let s = w;
-    assert!(l >= 7 && u.len() >= N * m);
+    let first = lines.l0 - 3;
+    let nl = lines.l1 - lines.l0 + 6;
+    let m = nl * w;
+    let st = lines.stride;
+    // Offsets of the first cell read, per variable; every cell touched below lies in u.
+    let off: [usize; N] = std::array::from_fn(|v| vars[v] * vstride + lines.base + first * st);
+    let last = (nl - 1) * st + w;
+    assert!(off.iter().all(|&o| o + last <= u.len()) && st >= w);
     ws.ensure(N * m);
     let Workspace { uh, fr, fl, flux } = ws;
     let (uh, fr, fl, flux) = (&mut uh[..N * m], &mut fr[..N * m], &mut fl[..N * m], &mut flux[..N * m]);
 
-    // Stage 1: first-order upwind half step, u -> uh on cells 1 .. l-1.
-    split_fluxes::<N, E>(eos, u, fr, fl, m, 0, m);
+    // Stage 1: split fluxes of the initial state, read in place.
+    each_cell(w, st, 0, m, |p, g| {
+        // SAFETY: g <= last - 1 and off[v] + last <= u.len(); p < m (asserted above).
+        unsafe {
+            let x: [f64; N] = std::array::from_fn(|v| *u.get_unchecked(off[v] + g));
+            let (f, c) = eos.flux(&x);
+            for v in 0..N {
+                let cu = c * x[v];
+                *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
+                *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
+            }
+        }
+    });
+    // First-order upwind half step into uh on packed cells s .. m - s.
     let hdt = 0.5 * dtdx;
     for v in 0..N {
         let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
@@ -306,21 +371,19 @@ fn rtvd_step_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         for i in 0..m - s {
             fx[i] = r[i] - lf[i + s];
         }
-        let (u0, u1) = (&u[v * m..(v + 1) * m], &mut uh[v * m..(v + 1) * m]);
-        for i in s..m - s {
-            u1[i] = u0[i] - hdt * (fx[i] - fx[i - s]);
-        }
+        let h = &mut uh[v * m..(v + 1) * m];
+        let uv = &u[off[v]..off[v] + last];
+        each_cell(w, st, s, m - s, |p, g| h[p] = uv[g] - hdt * (fx[p] - fx[p - s]));
     }
-    // Stage 2: fluxes of the half-step state, limited to second order; full step from u.
+    // Stage 2: fluxes of the half-step state, limited to second order; the full step from
+    // the initial state is written in place for lines 3 .. nl - 3.
     split_fluxes::<N, E>(eos, uh, fr, fl, m, s, m - s);
     for v in 0..N {
         let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
         let fx = &mut flux[v * m..(v + 1) * m];
         second_order_flux::<L>(r, lf, fx, s, 2 * s, m - 3 * s);
-        let u0 = &mut u[v * m..(v + 1) * m];
-        for i in 3 * s..m - 3 * s {
-            u0[i] -= dtdx * (fx[i] - fx[i - s]);
-        }
+        let uv = &mut u[off[v]..off[v] + last];
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
     }
 }
 
@@ -359,6 +422,13 @@ mod tests {
             let steps = (1.0 / dt).round() as usize;
             let mut ws = Workspace::default();
             let mut u = vec![0.0; 4 * l];
+            let lines = Lines {
+                base: 0,
+                stride: 1,
+                lanes: 1,
+                l0: 4,
+                l1: n + 4,
+            };
             for _ in 0..steps {
                 for i in 0..l {
                     let g = (i + n - 4) % n;
@@ -367,7 +437,16 @@ mod tests {
                     u[2 * l + i] = 0.0;
                     u[3 * l + i] = 0.0;
                 }
-                rtvd_step::<4, Dust>(&Dust, Limiter::VanLeer, &mut u, l, 1, dt / dx, &mut ws);
+                rtvd_lines::<4, Dust>(
+                    &Dust,
+                    Limiter::VanLeer,
+                    &mut u,
+                    l,
+                    &[0, 1, 2, 3],
+                    &lines,
+                    dt / dx,
+                    &mut ws,
+                );
                 rho.copy_from_slice(&u[4..n + 4]);
             }
             let e: f64 = rho.iter().zip(&rho0).map(|(a, b)| (a - b).abs()).sum::<f64>() / n as f64;
