@@ -126,3 +126,20 @@ pub fn assert_bitwise(a: &Path, b: &Path, what: &str) {
         );
     }
 }
+
+/// The numbered outputs `<base>_NNNN.h5` in `dir`, in order.
+pub fn numbered_outputs(dir: &Path, base: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("read {}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy();
+            n.strip_prefix(base)
+                .and_then(|r| r.strip_prefix('_'))
+                .and_then(|r| r.strip_suffix(".h5"))
+                .is_some_and(|num| num.len() == 4 && num.bytes().all(|c| c.is_ascii_digit()))
+        })
+        .collect();
+    v.sort();
+    v
+}
