@@ -17,7 +17,7 @@ const RHO_BG: f64 = 1e-6;
 const W: f64 = 0.2;
 const H: f64 = 0.4;
 /// The run file's density floor.
-const FLOOR: f64 = 1e-12;
+const FLOOR: f64 = 1e-16;
 
 /// Initial total momentum (x): +2 v0 and -v0 fronts of equal mass.
 fn p0() -> f64 {
@@ -119,8 +119,9 @@ fn mass_and_momentum_conserved() {
     );
     // The floor is not conservative: each use raises a cell from below the floor to it (at
     // most FLOOR dV of mass) and sets it at rest (at most FLOOR vmax dV of momentum, vmax
-    // from the summary). With FLOOR = 1e-12 these add up to ~1e-12 of the totals over a run,
-    // so the run file's figures are bounded by round-off plus that budget...
+    // from the summary). A floor of 1e-12 was seen to add ~1e-12 of the totals over a run;
+    // the run file's 1e-16 keeps that budget far below round-off, and the figures are
+    // bounded by round-off plus the budget...
     let m_budget = floors as f64 * FLOOR * dv / m0();
     let p_budget = floors as f64 * FLOOR * vmax * dv / p0();
     println!("  floor budget: mass {m_budget:.3e} of M0, momentum {p_budget:.3e} of P0");
