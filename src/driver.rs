@@ -487,7 +487,18 @@ pub fn prepare_output_dir(comm: &SimpleCommunicator, dir: &Path) -> Result<(), R
                     dir.display()
                 ));
             }
+            // The folders this call creates, deepest first, so a failure leaves none behind.
+            let created: Vec<&Path> = dir
+                .ancestors()
+                .take_while(|p| !p.as_os_str().is_empty() && !p.exists())
+                .collect();
+            let undo = || {
+                for p in &created {
+                    let _ = std::fs::remove_dir(p);
+                }
+            };
             std::fs::create_dir_all(dir).map_err(|e| {
+                undo();
                 format!(
                     "cannot create the output folder '{}': {e}; choose a writable folder (-o DIR)",
                     dir.display()
@@ -495,6 +506,7 @@ pub fn prepare_output_dir(comm: &SimpleCommunicator, dir: &Path) -> Result<(), R
             })?;
             let probe = dir.join(".piernik-mpi-write-test");
             std::fs::write(&probe, b"").map_err(|e| {
+                undo();
                 format!(
                     "the output folder '{}' is not writable: {e}; choose a writable folder (-o DIR)",
                     dir.display()

@@ -84,10 +84,11 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
             &format!("output.dir={}", toml::Value::String(dir.display().to_string())),
         )?;
     }
-    if cli.restart.is_some() {
-        return Err(RunError::Input(
-            "--restart: restart files are not available in this version of piernik-mpi".into(),
-        ));
+    if let Some(file) = &cli.restart {
+        return Err(RunError::Input(format!(
+            "--restart {}: restart files are not available in this version of piernik-mpi; start the run from the problem file (without --restart)",
+            file.display()
+        )));
     }
     let cfg = Config::from_tree(tree)?;
     let setup = Setup::new(cfg, nranks)?;

@@ -267,9 +267,39 @@ pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         .map(|(_, c)| c)
 }
 
+/// Plain words for the type names serde puts in its messages ("expected usize", ...).
+fn plain_expected(e: &str) -> String {
+    let e = e.trim();
+    match e {
+        "usize" | "u64" | "u32" | "u16" | "u8" => "a non-negative integer".into(),
+        "i64" | "i32" | "isize" => "an integer".into(),
+        "f64" | "f32" => "a number".into(),
+        "a sequence" => "an array, e.g. [1, 2]".into(),
+        "a boolean" | "bool" => "true or false".into(),
+        _ if e.starts_with("struct ") || e == "a map" => "a table".into(),
+        _ => e.to_string(),
+    }
+}
+
+/// The value at `path` (a serde path such as `boundary[0]` or `gas.kind`) inside `root`.
+fn value_at<'a>(root: &'a toml::Value, path: &serde_path_to_error::Path) -> Option<&'a toml::Value> {
+    let mut v = root;
+    for seg in path.iter() {
+        v = match seg {
+            serde_path_to_error::Segment::Map { key } => v.as_table()?.get(key)?,
+            serde_path_to_error::Segment::Seq { index } => v.as_array()?.get(*index)?,
+            _ => return None,
+        };
+    }
+    Some(v)
+}
+
 /// Turns a serde error at `path` (inside the table `prefix`) into a clear message: unknown
-/// keys get the nearest valid key.
-fn describe(prefix: &str, path: &str, msg: &str) -> String {
+/// keys get the nearest valid key, wrong values and types name the value and what is allowed.
+/// `value` is the offending value as written, when it is known.
+fn describe(prefix: &str, path: &str, msg: &str, value: Option<String>) -> String {
+    // The TOML deserialiser appends "\nin `key`" lines; the key is named here already.
+    let msg = msg.split("\nin `").next().unwrap_or(msg).trim();
     let full = match (prefix.is_empty(), path.is_empty() || path == ".") {
         (true, _) => path.to_string(),
         (false, true) => prefix.to_string(),
@@ -307,11 +337,11 @@ fn describe(prefix: &str, path: &str, msg: &str) -> String {
     if let Some(rest) = msg.strip_prefix("unknown variant `") {
         let names: Vec<&str> = rest.split('`').step_by(2).collect();
         let hint = match nearest(names[0], names[1..].iter().copied()) {
-            Some(n) => format!("; did you mean '{n}'?"),
+            Some(n) => format!(" did you mean '{n}'?"),
             None => String::new(),
         };
         return format!(
-            "{full} = '{}' is not allowed{hint} (allowed: {})",
+            "{full} = '{}': not an allowed value;{hint} use one of: {}",
             names[0],
             names[1..].join(", ")
         );
@@ -323,18 +353,59 @@ fn describe(prefix: &str, path: &str, msg: &str) -> String {
         } else {
             format!("{full}.{name}")
         };
-        return format!("the required key '{key}' is missing");
+        let table = if full.is_empty() {
+            "the problem file".to_string()
+        } else {
+            format!("[{full}]")
+        };
+        return format!("the required key '{key}' is missing; add {name} = ... to {table}");
     }
-    format!("{}: {}", if full.is_empty() { "problem file" } else { &full }, msg)
+    let shown = value.map(|v| format!("{full} = {v}")).unwrap_or_else(|| full.clone());
+    if msg.starts_with("data did not match any variant of untagged enum BoundarySpec") {
+        return format!(
+            "{shown}: not a boundary; use \"periodic\", \"outflow\", \"reflecting\", or a [low, high] pair of them"
+        );
+    }
+    for (lead, what) in [("invalid type: ", "wrong type"), ("invalid value: ", "not allowed")] {
+        if let Some(rest) = msg.strip_prefix(lead) {
+            if let Some((found, expected)) = rest.rsplit_once(", expected ") {
+                let found = match found.split(['`', '"']).next().unwrap_or(found).trim() {
+                    "string" => "a string",
+                    "integer" => "an integer",
+                    "floating point" => "a fractional number",
+                    "boolean" => "a boolean",
+                    "sequence" => "an array",
+                    "map" => "a table",
+                    other => other,
+                };
+                let what = if what == "wrong type" {
+                    format!("wrong type (found {found})")
+                } else {
+                    what.to_string()
+                };
+                return format!("{shown}: {what}; expected {}", plain_expected(expected));
+            }
+        }
+    }
+    if let Some(rest) = msg.strip_prefix("invalid length ") {
+        if let Some((n, expected)) = rest.split_once(", expected ") {
+            return format!("{shown}: {n} entries; expected {}", plain_expected(expected));
+        }
+    }
+    format!("{}: {}", if full.is_empty() { "problem file" } else { &shown }, msg)
 }
 
 /// Deserialises `value` into `T`, refusing unknown keys, with errors naming the full key path
 /// (prefixed by `prefix`, the table's own dotted name).
 pub fn parse_section<T: DeserializeOwned>(prefix: &str, value: toml::Value) -> Result<T, RunError> {
+    let original = value.clone();
     serde_path_to_error::deserialize::<_, T>(value).map_err(|e| {
         let path = e.path().to_string();
         let msg = e.inner().to_string();
-        RunError::Input(describe(prefix, &path, msg.trim()))
+        let shown = value_at(&original, e.path())
+            .filter(|v| !v.is_table())
+            .map(|v| v.to_string());
+        RunError::Input(describe(prefix, &path, msg.trim(), shown))
     })
 }
 
@@ -396,7 +467,9 @@ impl Config {
         for (fname, fv) in fluids_t {
             let prefix = format!("fluids.{fname}");
             if !matches!(fv, toml::Value::Table(_)) {
-                return input_err(format!("'{prefix}' must be a table ([{prefix}])"));
+                return input_err(format!(
+                    "{prefix} = {fv}: must be a table; write it as [{prefix}] with kind = \"adiabatic\", \"isothermal\" or \"dust\""
+                ));
             }
             let f: FluidCfg = parse_section(&prefix, fv)?;
             fluids.insert(fname, f);
@@ -481,9 +554,16 @@ impl Config {
             }
             for i in 0..nd {
                 if b[i] < 1 || !d.n[i].is_multiple_of(b[i]) {
+                    let ok: Vec<String> = (1..=d.n[i])
+                        .filter(|&k| d.n[i].is_multiple_of(k) && (d.n[i] == 1 || d.n[i] / k >= crate::mesh::NG))
+                        .map(|k| k.to_string())
+                        .collect();
                     return input_err(format!(
-                        "domain.blocks[{i}] = {}: must be >= 1 and divide domain.n[{i}] = {}",
-                        b[i], d.n[i]
+                        "domain.blocks[{i}] = {}: must divide domain.n[{i}] = {} into blocks of at least {} cells; use one of {}",
+                        b[i],
+                        d.n[i],
+                        crate::mesh::NG,
+                        ok.join(", ")
                     ));
                 }
                 let bs = d.n[i] / b[i];
@@ -542,7 +622,11 @@ impl Config {
                 FluidKind::Adiabatic => match f.gamma {
                     Some(g) if g.is_finite() && g > 1.0 => {}
                     Some(g) => return input_err(format!("{key}.gamma = {g}: must be > 1")),
-                    None => return input_err(format!("{key}.gamma is required for kind = \"adiabatic\"")),
+                    None => {
+                        return input_err(format!(
+                            "{key}.gamma is missing: kind = \"adiabatic\" needs the adiabatic index; add e.g. gamma = 1.4 (or 1.6666666666666667) to [{key}]"
+                        ))
+                    }
                 },
                 _ => {
                     if f.gamma.is_some() {
@@ -557,7 +641,11 @@ impl Config {
                 FluidKind::Isothermal => match f.sound_speed {
                     Some(c) if c.is_finite() && c > 0.0 => {}
                     Some(c) => return input_err(format!("{key}.sound_speed = {c}: must be > 0")),
-                    None => return input_err(format!("{key}.sound_speed is required for kind = \"isothermal\"")),
+                    None => {
+                        return input_err(format!(
+                            "{key}.sound_speed is missing: kind = \"isothermal\" needs the sound speed; add e.g. sound_speed = 1.0 to [{key}]"
+                        ))
+                    }
                 },
                 _ => {
                     if f.sound_speed.is_some() {
@@ -667,6 +755,23 @@ mod tests {
             ("fluids.gas.kind=\"plasma\"", "plasma"),
             ("fluids.gas.gamma=0.9", "gamma"),
             ("time.t_end=nan", "time.t_end"),
+            (
+                "domain.n=\"abc\"",
+                "domain.n = \"abc\": wrong type (found a string); expected an array",
+            ),
+            (
+                "time.max_steps=-1",
+                "time.max_steps = -1: not allowed; expected a non-negative integer",
+            ),
+            (
+                "scheme.limiter=\"minmd\"",
+                "did you mean 'minmod'? use one of: vanleer, minmod, moncen, superbee",
+            ),
+            (
+                "domain.boundary=[\"open\"]",
+                "domain.boundary[0] = \"open\": not a boundary",
+            ),
+            ("domain.blocks=[3]", "use one of 1, 2, 4, 8, 16"),
         ] {
             let mut t = base();
             apply_override(&mut t, k).unwrap();
