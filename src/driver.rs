@@ -643,9 +643,9 @@ pub fn prepare_output_dir(comm: &SimpleCommunicator, dir: &Path) -> Result<(), R
     Ok(())
 }
 
-/// Runs a scene to its end on `comm`, writing outputs and the summary into `out_dir`.
+/// Runs a scene to its end on `comm`, writing outputs and the summary into `out_dir`, which
+/// [`prepare_output_dir`] must have made ready.
 pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &RunOptions) -> Result<Summary, RunError> {
-    prepare_output_dir(comm, &out_dir)?;
     let rank = comm.rank();
     let talk = rank == 0 && !opts.quiet;
     let mut sim = Sim::new(comm, setup, out_dir.clone());

@@ -100,6 +100,7 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
         return Ok(());
     }
     let out_dir = setup.cfg.output.dir.clone();
+    piernik_mpi::driver::prepare_output_dir(world, &out_dir)?;
     let quiet = cli.quiet;
     if rank == 0 && !quiet {
         println!(

@@ -1,16 +1,29 @@
-//! A numerical failure: the dust fronts without a density floor empty cells down to a
-//! negative round-off density (on 256^2 around step 148; on 96 x 32 at step 115, the y
-//! resolution does not matter since the fronts are uniform across). The run must exit with
-//! code 3, name the step, block and cell once, leave the state in `<name>_failed.h5` and keep
-//! the outputs written before intact, with no temporary file left.
+//! A numerical failure: two gas streams leaving each other at +-3 (a strong double
+//! rarefaction, beyond what the scheme keeps positive) drive the pressure at the centre
+//! negative within a few steps. The run must exit with code 3, name the step, block and cell
+//! once, leave the state in `<name>_failed.h5` and keep the outputs written before intact,
+//! with no temporary file left.
 
 mod common;
 use common::*;
 use std::path::Path;
 
-const NX: usize = 96;
-const NY: usize = 32;
-const SETS: &[&str] = &["domain.n=[96,32]", "fluids.dust.density_floor=0.0"];
+const NX: usize = 128;
+const NY: usize = 8;
+/// Output spacing.
+const DT: f64 = 0.002;
+const SETS: &[&str] = &[
+    "domain.n=[128,8]",
+    "domain.lo=[0.0,0.0]",
+    "domain.hi=[1.0,0.0625]",
+    "domain.boundary=[\"outflow\",\"periodic\"]",
+    "problem.rho_r=1.0",
+    "problem.p_l=0.4",
+    "problem.p_r=0.4",
+    "problem.v_l=-3.0",
+    "problem.v_r=3.0",
+    "output.dt=0.002",
+];
 
 /// What the failure message says.
 #[derive(Debug, PartialEq)]
@@ -58,7 +71,7 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
     let b = format!("domain.blocks=[{},{}]", blocks[0], blocks[1]);
     let mut sets = SETS.to_vec();
     sets.push(&b);
-    let o = run_raw(ranks, &problem("dust_fronts"), &sets, dir.path());
+    let o = run_raw(ranks, &problem("sod"), &sets, dir.path());
     let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     let what = format!("{ranks} ranks, blocks {blocks:?}");
     assert_eq!(
@@ -80,7 +93,7 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
     );
     let line = lines[0];
     assert!(
-        line.contains("fluid 'dust'") && line.contains("non-positive density"),
+        line.contains("fluid 'gas'") && line.contains("negative pressure"),
         "{what}: {line}"
     );
     let f = parse_failure(line);
@@ -98,31 +111,32 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
 
     // The last dump: readable, the failed state at the step and time named, with the bad
     // cell in it.
-    let failed = dir.path().join("dust_fronts_failed.h5");
-    assert!(failed.exists(), "{what}: no dust_fronts_failed.h5");
+    let failed = dir.path().join("sod_failed.h5");
+    assert!(failed.exists(), "{what}: no sod_failed.h5");
     assert!(
         line.contains(&failed.display().to_string()),
         "{what}: message does not name the dump"
     );
     assert_eq!(root_step(&failed), f.step, "{what}: step in the dump");
     assert_eq!(time_of(&failed), f.t, "{what}: time in the dump");
-    let rho = field(&failed, "dust_density");
-    assert_eq!(rho.len(), NX * NY);
-    let bad = rho[f.cell[0] + NX * f.cell[1]];
-    assert!(bad <= 0.0, "{what}: density at the cell named is {bad:e}");
+    let p = field(&failed, "gas_pressure");
+    assert_eq!(p.len(), NX * NY);
+    let bad = p[f.cell[0] + NX * f.cell[1]];
+    assert!(bad < 0.0, "{what}: pressure at the cell named is {bad:e}");
     assert!(
         line.contains(&format!("{bad:e}")),
         "{what}: value named differs from the dump's {bad:e}"
     );
 
-    // The outputs before the failure: every 0.1 up to the failure time, complete.
-    let outs = numbered_outputs(dir.path(), "dust_fronts");
-    let expect = (f.t / 0.1).floor() as usize + 1;
+    // The outputs before the failure: every DT up to the failure time, complete.
+    let outs = numbered_outputs(dir.path(), "sod");
+    let expect = (f.t / DT).floor() as usize + 1;
+    assert!(expect >= 3, "{what}: the failure should come after a few outputs");
     assert_eq!(outs.len(), expect, "{what}: {} outputs before t = {}", outs.len(), f.t);
     assert_eq!(field_names(&failed), field_names(&outs[0]), "{what}: dump fields");
     for (k, p) in outs.iter().enumerate() {
         assert!(
-            (time_of(p) - 0.1 * k as f64).abs() < 1e-12,
+            (time_of(p) - DT * k as f64).abs() < 1e-12,
             "{what}: time of {}",
             p.display()
         );
@@ -137,8 +151,8 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
             assert!(v.iter().all(|x| x.is_finite()), "{what}: {name} in {}", p.display());
         }
         assert!(
-            field(p, "dust_density").iter().all(|&r| r > 0.0),
-            "{what}: non-positive density in {}",
+            field(p, "gas_pressure").iter().all(|&r| r > 0.0),
+            "{what}: non-positive pressure in {}",
             p.display()
         );
     }
@@ -154,20 +168,20 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
 }
 
 #[test]
-fn negative_density_stops_the_run() {
+fn negative_pressure_stops_the_run() {
     let (f4, d4) = failing_run(4, [4, 2]);
     let (f1, d1) = failing_run(1, [1, 1]);
     // The same failure whatever the decomposition: step, cell, time, and the dumps bit for bit.
     assert_eq!((f4.step, f4.cell, f4.t), (f1.step, f1.cell, f1.t));
     assert_eq!(f1.block, 0);
     assert_bitwise(
-        &d4.path().join("dust_fronts_failed.h5"),
-        &d1.path().join("dust_fronts_failed.h5"),
+        &d4.path().join("sod_failed.h5"),
+        &d1.path().join("sod_failed.h5"),
         "failed dumps, 4 ranks vs 1",
     );
-    for (a, b) in numbered_outputs(d4.path(), "dust_fronts")
+    for (a, b) in numbered_outputs(d4.path(), "sod")
         .iter()
-        .zip(&numbered_outputs(d1.path(), "dust_fronts"))
+        .zip(&numbered_outputs(d1.path(), "sod"))
     {
         assert_bitwise(a, b, &format!("{}, 4 ranks vs 1", a.display()));
     }

@@ -171,7 +171,7 @@ impl Decomposition {
                 let total: usize = nb.iter().product();
                 if total < nranks {
                     return input_err(format!(
-                        "domain.blocks = {b:?} gives {total} blocks for {nranks} ranks: every rank needs at least one block; give at least {nranks} blocks or run on fewer ranks"
+                        "domain.blocks = {b:?} gives {total} block(s) for {nranks} ranks: every rank needs at least one block; give at least {nranks} blocks or run on fewer ranks"
                     ));
                 }
                 nb
