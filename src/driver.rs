@@ -162,6 +162,8 @@ pub struct Summary {
     pub exchange_s: f64,
     /// Wall seconds of rank 0 writing outputs.
     pub io_s: f64,
+    /// Wall seconds of rank 0 in the sweeps along x, y and z (kernel only).
+    pub sweep_s: [f64; 3],
     /// Cell updates per wall second of the steps alone (outputs excluded).
     pub cell_updates_per_s_steps: f64,
 }
@@ -188,6 +190,8 @@ pub struct Sim<'c> {
     pub vmax: Vec<f64>,
     /// Wall seconds spent in ghost exchanges.
     pub exchange_s: f64,
+    /// Wall seconds spent in the sweeps along x, y, z.
+    pub sweep_s: [f64; 3],
     /// Wall seconds spent writing outputs.
     pub io_s: f64,
     out_dir: PathBuf,
@@ -234,6 +238,7 @@ impl<'c> Sim<'c> {
             outputs: Vec::new(),
             vmax: vec![0.0; nf],
             exchange_s: 0.0,
+            sweep_s: [0.0; 3],
             io_s: 0.0,
             out_dir,
             base,
@@ -263,13 +268,17 @@ impl<'c> Sim<'c> {
             if !self.setup.dom.active[d] {
                 continue;
             }
+            let t0 = Instant::now();
             self.exch
                 .exchange(self.comm, d, false, &mut self.blocks, nvar, &self.signs[d]);
+            let t1 = Instant::now();
             for b in self.blocks.iter_mut() {
                 for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
                     sweep_block(&self.setup.dom, b, fl, d, dt, lim, &mut self.work, &mut self.floors[fi]);
                 }
             }
+            self.exchange_s += (t1 - t0).as_secs_f64();
+            self.sweep_s[d] += t1.elapsed().as_secs_f64();
         }
     }
 
@@ -804,6 +813,7 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
             .collect(),
         exchange_s: sim.exchange_s,
         io_s: sim.io_s,
+        sweep_s: sim.sweep_s,
         cell_updates_per_s_steps: if wall > sim.io_s {
             ncells as f64 * sim.step as f64 / (wall - sim.io_s)
         } else {
