@@ -11,10 +11,13 @@ use mpi::traits::*;
 
 use crate::config::{Config, FluidKind};
 use crate::error::RunError;
+use crate::exchange::particles::Peers;
 use crate::exchange::GhostExchange;
 use crate::fluid::{Block, Fluids, EN, MX, RHO};
 use crate::mesh::{Decomposition, Domain};
 use crate::output::{self, xdmf, OutputMeta};
+use crate::particles::push::{drift, kick_block, owner_block, place, rate, KickPar, Place};
+use crate::particles::{Particle, Particles, RECORD};
 use crate::problems::{self, Problem};
 use crate::rtvd::freezing;
 use crate::sweep::{sweep_block, FloorCount, SweepWork};
@@ -38,16 +41,25 @@ pub struct Setup {
     pub fluids: Fluids,
     /// The initial condition.
     pub problem: Box<dyn Problem>,
+    /// The initial particles of the whole domain (empty without `[particles]`).
+    pub particles: Vec<Particle>,
 }
 
 impl Setup {
-    /// Resolves and checks a scene for `nranks` ranks. No file is touched.
-    pub fn new(cfg: Config, nranks: usize) -> Result<Setup, RunError> {
+    /// Resolves and checks a scene for `nranks` ranks; relative file names in the scene are
+    /// taken from `base_dir` (the problem file's folder). No file is written.
+    pub fn new(cfg: Config, nranks: usize, base_dir: &Path) -> Result<Setup, RunError> {
         let dom = Domain::from_config(&cfg);
         let dec = Decomposition::new(&dom, cfg.domain.blocks.as_deref(), nranks)?;
         let fluids = Fluids::from_config(&cfg);
         let problem = problems::create(&cfg, &fluids, &dom)?;
+        let mut particles = Vec::new();
+        if let Some(pc) = &cfg.particles {
+            particles = crate::particles::init::initial_particles(&pc.init, &dom, base_dir)?;
+            problem.init_particles(&dom, &mut particles)?;
+        }
         Ok(Setup {
+            particles,
             cfg,
             dom,
             dec,
@@ -144,6 +156,10 @@ pub struct Summary {
     pub cell_updates_per_s: f64,
     /// Particle pushes per wall second (0: no particles in this scene).
     pub particle_updates_per_s: f64,
+    /// Number of particles at the end.
+    pub particles: u64,
+    /// Particles removed at outflow faces.
+    pub particles_lost: u64,
     /// (M_end - M_0) / M_0, total mass of all fluids.
     pub mass_rel_change: f64,
     /// |P_end - P_0|, total momentum of all fluids (vector norm).
@@ -186,6 +202,8 @@ pub struct Sim<'c> {
     /// Steps taken.
     pub step: u64,
     outputs: Vec<xdmf::Entry>,
+    /// The particles, when the scene has them.
+    pub parts: Option<PartSim>,
     /// Largest |velocity component| seen so far, per fluid.
     pub vmax: Vec<f64>,
     /// Wall seconds spent in ghost exchanges.
@@ -196,6 +214,84 @@ pub struct Sim<'c> {
     pub io_s: f64,
     out_dir: PathBuf,
     base: String,
+}
+
+/// The particle state of this rank and what moving it needs.
+pub struct PartSim {
+    /// Kick parameters.
+    pub par: KickPar,
+    /// Largest fraction of a cell a particle may move per step.
+    pub frac: f64,
+    /// Whether the kicks read the gas (so its ghosts must be current).
+    pub needs_gas: bool,
+    /// The particles of each local block.
+    pub blocks: Vec<Particles>,
+    /// Global ids of the local blocks.
+    pub block_ids: Vec<usize>,
+    peers: Peers,
+    out: Vec<Vec<f64>>,
+    inp: Vec<Vec<f64>>,
+    moves: Vec<(usize, Particle)>,
+    /// Particles removed at outflow faces (this rank).
+    pub lost: u64,
+    /// Particle pushes done (this rank).
+    pub pushes: u64,
+    /// Particles that moved farther than a neighbour rank (a failure).
+    pub stray: u64,
+}
+
+impl PartSim {
+    fn new(setup: &Setup, rank: usize) -> PartSim {
+        let pc = setup.cfg.particles.as_ref().unwrap();
+        let dom = &setup.dom;
+        let gas = if pc.drag == crate::particles::DragLaw::None {
+            None
+        } else {
+            setup.fluids.get(pc.gas.as_deref().unwrap_or("gas")).cloned()
+        };
+        let mut accel = [0.0; 3];
+        if let Some(a) = &pc.acceleration {
+            accel[..a.len()].copy_from_slice(a);
+        }
+        let par = KickPar {
+            kernel: pc.kernel,
+            law: pc.drag,
+            t_stop: pc.stopping_time.unwrap_or(f64::INFINITY),
+            grain: (pc.grain_density.unwrap_or(0.0), pc.grain_size.unwrap_or(0.0)),
+            accel,
+            gas,
+        };
+        let block_ids = setup.dec.local_blocks(rank);
+        let mut blocks = vec![Particles::default(); block_ids.len()];
+        for p in &setup.particles {
+            let b = owner_block(dom, &setup.dec, p.x);
+            if setup.dec.owner[b] == rank {
+                let li = b - block_ids[0];
+                blocks[li].push(p);
+            }
+        }
+        let peers = Peers::new(dom, &setup.dec, rank);
+        let n = peers.ranks.len();
+        PartSim {
+            needs_gas: par.gas.is_some(),
+            par,
+            frac: pc.max_cell_fraction,
+            blocks,
+            block_ids,
+            peers,
+            out: vec![Vec::new(); n],
+            inp: vec![Vec::new(); n],
+            moves: Vec::new(),
+            lost: 0,
+            pushes: 0,
+            stray: 0,
+        }
+    }
+
+    /// Number of particles on this rank.
+    pub fn count(&self) -> usize {
+        self.blocks.iter().map(|b| b.len()).sum()
+    }
 }
 
 /// A cell that failed the health check.
@@ -224,6 +320,7 @@ impl<'c> Sim<'c> {
         let signs = [0, 1, 2].map(|d| setup.fluids.reflect_signs(d));
         let base = setup.cfg.output.base_name(&setup.cfg.problem.name).to_string();
         let nf = setup.fluids.list.len();
+        let parts = setup.cfg.particles.as_ref().map(|_| PartSim::new(&setup, rank));
         Sim {
             comm,
             rank,
@@ -236,6 +333,7 @@ impl<'c> Sim<'c> {
             t: 0.0,
             step: 0,
             outputs: Vec::new(),
+            parts,
             vmax: vec![0.0; nf],
             exchange_s: 0.0,
             sweep_s: [0.0; 3],
@@ -257,6 +355,15 @@ impl<'c> Sim<'c> {
     /// Advances every block by one split step of `dt`: sweeps x-y-z on even steps, z-y-x on
     /// odd ones, each after the exchange of the ghosts it needs.
     pub fn advance(&mut self, dt: f64) {
+        // Particles: first half kick with the gas at t (its ghosts are current from the end
+        // of the previous step), drift, and hand-over of those that left their block.
+        if let Some(ps) = &mut self.parts {
+            for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+                kick_block(&self.setup.dom, b, p, &ps.par, 0.5 * dt);
+                drift(&self.setup.dom, p, dt);
+            }
+            self.migrate();
+        }
         let order = if self.step.is_multiple_of(2) {
             [0, 1, 2]
         } else {
@@ -265,7 +372,7 @@ impl<'c> Sim<'c> {
         let nvar = self.setup.fluids.nvar;
         let lim = self.setup.cfg.scheme.limiter;
         for d in order {
-            if !self.setup.dom.active[d] {
+            if !self.setup.dom.active[d] || nvar == 0 {
                 continue;
             }
             let t0 = Instant::now();
@@ -280,6 +387,80 @@ impl<'c> Sim<'c> {
             self.exchange_s += (t1 - t0).as_secs_f64();
             self.sweep_s[d] += t1.elapsed().as_secs_f64();
         }
+        // Second half kick with the gas at t + dt.
+        if self.parts.as_ref().is_some_and(|p| p.needs_gas) {
+            let t0 = Instant::now();
+            self.fill_all_ghosts();
+            self.exchange_s += t0.elapsed().as_secs_f64();
+        }
+        if let Some(ps) = &mut self.parts {
+            for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+                kick_block(&self.setup.dom, b, p, &ps.par, 0.5 * dt);
+                ps.pushes += p.len() as u64;
+            }
+        }
+    }
+
+    /// Hands every particle that left its block to the block that owns it now: a move on
+    /// this rank, one message per neighbouring rank otherwise. Outflow faces remove
+    /// particles (counted), periodic ones wrap them, reflecting ones mirror them.
+    fn migrate(&mut self) {
+        let t0 = Instant::now();
+        let ps = self.parts.as_mut().unwrap();
+        let (dom, dec) = (&self.setup.dom, &self.setup.dec);
+        for o in ps.out.iter_mut() {
+            o.clear();
+        }
+        ps.moves.clear();
+        for (li, p) in ps.blocks.iter_mut().enumerate() {
+            let gid = ps.block_ids[li];
+            let mut i = 0;
+            while i < p.len() {
+                let mut x = [p.x[0][i], p.x[1][i], p.x[2][i]];
+                let mut v = [p.v[0][i], p.v[1][i], p.v[2][i]];
+                match place(dom, dec, &mut x, &mut v) {
+                    Place::Lost => {
+                        p.swap_remove(i);
+                        ps.lost += 1;
+                    }
+                    Place::Block(nb) => {
+                        for q in 0..3 {
+                            p.x[q][i] = x[q];
+                            p.v[q][i] = v[q];
+                        }
+                        if nb == gid {
+                            i += 1;
+                            continue;
+                        }
+                        let owner = dec.owner[nb];
+                        if owner == self.rank {
+                            ps.moves.push((nb, p.get(i)));
+                            p.swap_remove(i);
+                        } else if let Some(k) = ps.peers.index(owner) {
+                            ps.out[k].push(f64::from_bits(nb as u64));
+                            ps.out[k].extend_from_slice(&p.get(i).to_words());
+                            p.swap_remove(i);
+                        } else {
+                            // Farther than a neighbour: cannot be routed; reported as a failure.
+                            ps.stray += 1;
+                            i += 1;
+                        }
+                    }
+                }
+            }
+        }
+        ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        let first = ps.block_ids[0];
+        for buf in &ps.inp {
+            for rec in buf.chunks_exact(RECORD + 1) {
+                let nb = rec[0].to_bits() as usize;
+                ps.blocks[nb - first].push(&Particle::from_words(&rec[1..]));
+            }
+        }
+        for (nb, p) in ps.moves.drain(..) {
+            ps.blocks[nb - first].push(&p);
+        }
+        self.exchange_s += t0.elapsed().as_secs_f64();
     }
 
     /// The largest stable step of this rank's cells (CFL over every fluid and sweep
@@ -382,17 +563,38 @@ impl<'c> Sim<'c> {
 
     /// The agreed time step and, if any rank found an unphysical cell, the failure message.
     fn agree(&mut self) -> (f64, Option<String>) {
-        let (dt, vmax, fail) = self.scan();
+        let (mut dt, vmax, fail) = self.scan();
+        // Particles: the step limit, and finite positions and velocities.
+        let mut part_bad = 0.0;
+        if let Some(ps) = &self.parts {
+            let mut r = 0.0f64;
+            let mut ok = true;
+            for p in &ps.blocks {
+                let (rp, okp) = rate(&self.setup.dom, p);
+                r = r.max(rp);
+                ok &= okp;
+            }
+            if r > 0.0 {
+                dt = dt.min(ps.frac / r);
+            }
+            if !ok {
+                part_bad = 1.0;
+            }
+            if ps.stray > 0 {
+                part_bad = 2.0;
+            }
+        }
         let nb = self.setup.dec.blocks.len() as f64;
         let mut local = vec![
             if dt.is_finite() { 1.0 / dt } else { 0.0 },
             fail.as_ref().map(|f| nb - f.block as f64).unwrap_or(0.0),
+            part_bad,
         ];
         local.extend_from_slice(&vmax);
         let mut global = vec![0.0f64; local.len()];
         self.comm
             .all_reduce_into(&local[..], &mut global[..], SystemOperation::max());
-        for (a, b) in self.vmax.iter_mut().zip(&global[2..]) {
+        for (a, b) in self.vmax.iter_mut().zip(&global[3..]) {
             *a = a.max(*b);
         }
         let dt = if global[0] > 0.0 {
@@ -401,7 +603,22 @@ impl<'c> Sim<'c> {
             f64::INFINITY
         };
         if global[1] == 0.0 {
-            return (dt, None);
+            let (step, t) = (self.step, self.t);
+            return match global[2] {
+                0.0 => (dt, None),
+                1.0 => (
+                    dt,
+                    Some(format!(
+                        "numerical failure after step {step}: a particle has a NaN or infinite position or velocity (t = {t:e})"
+                    )),
+                ),
+                _ => (
+                    dt,
+                    Some(format!(
+                        "numerical failure after step {step}: a particle moved farther than a neighbouring block in one step (t = {t:e})"
+                    )),
+                ),
+            };
         }
         let block = (nb - global[1]) as usize;
         let owner = self.setup.dec.owner[block] as i32;
@@ -445,7 +662,22 @@ impl<'c> Sim<'c> {
                 });
             }
         }
-        let local = acc.map(|a| a.sum() * vol);
+        let mut local = acc.map(|a| a.sum() * vol);
+        if let Some(ps) = &self.parts {
+            // Particle masses are in density × cell-volume units already.
+            let mut pm = [Neumaier::default(); 4];
+            for p in &ps.blocks {
+                for i in 0..p.len() {
+                    pm[0].add(p.mass[i]);
+                    for q in 0..3 {
+                        pm[1 + q].add(p.mass[i] * p.v[q][i]);
+                    }
+                }
+            }
+            for q in 0..4 {
+                local[q] += pm[q].sum();
+            }
+        }
         let mut global = [0.0; 5];
         self.comm
             .all_reduce_into(&local[..], &mut global[..], SystemOperation::sum());
@@ -465,6 +697,7 @@ impl<'c> Sim<'c> {
             &self.setup.dom,
             &self.setup.fluids,
             &self.blocks,
+            self.parts.as_ref().map(|p| &p.blocks[..]),
             &meta,
         )
     }
@@ -776,6 +1009,16 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
     let total1 = sim.totals();
     let dp =
         ((total1[1] - total0[1]).powi(2) + (total1[2] - total0[2]).powi(2) + (total1[3] - total0[3]).powi(2)).sqrt();
+    let pcounts = {
+        let local = sim
+            .parts
+            .as_ref()
+            .map(|p| [p.pushes, p.count() as u64, p.lost])
+            .unwrap_or([0; 3]);
+        let mut g = [0u64; 3];
+        comm.all_reduce_into(&local[..], &mut g[..], SystemOperation::sum());
+        g
+    };
     let summary = Summary {
         problem: sim.setup.cfg.problem.name.clone(),
         ranks: sim.setup.dec.nranks,
@@ -788,7 +1031,9 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
         } else {
             0.0
         },
-        particle_updates_per_s: 0.0,
+        particle_updates_per_s: if wall > 0.0 { pcounts[0] as f64 / wall } else { 0.0 },
+        particles: pcounts[1],
+        particles_lost: pcounts[2],
         mass_rel_change: if total0[0] != 0.0 {
             (total1[0] - total0[0]) / total0[0]
         } else {

@@ -16,6 +16,7 @@ pub mod exchange;
 pub mod fluid;
 pub mod mesh;
 pub mod output;
+pub mod particles;
 pub mod problems;
 pub mod rtvd;
 pub mod sweep;

@@ -91,7 +91,8 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
         )));
     }
     let cfg = Config::from_tree(tree)?;
-    let setup = Setup::new(cfg, nranks)?;
+    let base_dir = cli.problem.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let setup = Setup::new(cfg, nranks, &base_dir)?;
     if cli.check {
         if rank == 0 {
             print!("{}", setup.describe());

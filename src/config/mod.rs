@@ -12,6 +12,8 @@ use serde::Deserialize;
 
 use crate::error::{input_err, RunError};
 use crate::mesh::Boundary;
+use crate::particles::init::InitCfg;
+use crate::particles::{DragLaw, Kernel};
 use crate::rtvd::Limiter;
 
 /// A resolved, validated scene.
@@ -29,6 +31,76 @@ pub struct Config {
     pub fluids: BTreeMap<String, FluidCfg>,
     /// `[output]`: where and how often to write.
     pub output: OutputCfg,
+    /// `[particles]`: dust particles (absent: none, nothing allocated).
+    pub particles: Option<ParticlesCfg>,
+}
+
+/// `[particles]`: dust as particles.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesCfg {
+    /// Particle–mesh kernel for the gas quantities at the particles.
+    #[serde(default)]
+    pub kernel: Kernel,
+    /// Stopping-time law of the aerodynamic drag.
+    #[serde(default)]
+    pub drag: DragLaw,
+    /// Constant stopping time (drag = "constant").
+    #[serde(default)]
+    pub stopping_time: Option<f64>,
+    /// Grain radius (drag = "epstein").
+    #[serde(default)]
+    pub grain_size: Option<f64>,
+    /// Grain material density (drag = "epstein").
+    #[serde(default)]
+    pub grain_density: Option<f64>,
+    /// The fluid the drag couples to (default: "gas").
+    #[serde(default)]
+    pub gas: Option<String>,
+    /// Whether the gas feels the drag too (momentum conserved).
+    #[serde(default)]
+    pub backreaction: bool,
+    /// Constant external acceleration, one entry per dimension.
+    #[serde(default)]
+    pub acceleration: Option<Vec<f64>>,
+    /// No particle moves more than this fraction of a cell per step.
+    #[serde(default = "default_cell_fraction")]
+    pub max_cell_fraction: f64,
+    /// Initial particles.
+    #[serde(default)]
+    pub init: InitCfg,
+    /// Hit-and-stick collisions.
+    #[serde(default)]
+    pub sticking: StickingCfg,
+}
+
+fn default_cell_fraction() -> f64 {
+    0.5
+}
+
+/// The sticking variants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum StickingMode {
+    /// No collisions.
+    #[default]
+    None,
+    /// Particles in the same grid cell stick.
+    Cell,
+    /// Particles closer than the sticking radius stick.
+    Radius,
+}
+
+/// `[particles.sticking]`.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StickingCfg {
+    /// Which variant.
+    #[serde(default)]
+    pub mode: StickingMode,
+    /// Sticking radius in length units (default: one cell width).
+    #[serde(default)]
+    pub radius: Option<f64>,
 }
 
 /// `[problem]`: `name` chooses the initial condition; the other keys are that problem's
@@ -434,12 +506,6 @@ impl Config {
                 ));
             }
         }
-        if tree.contains_key("particles") {
-            return input_err(
-                "[particles]: dust particles are not available in this version of piernik-mpi; \
-                 remove the table or use the fluid version of the problem",
-            );
-        }
         if tree.contains_key("mhd") {
             return input_err(
                 "[mhd]: magnetohydrodynamics is not available in this version of piernik-mpi; \
@@ -474,6 +540,11 @@ impl Config {
             let f: FluidCfg = parse_section(&prefix, fv)?;
             fluids.insert(fname, f);
         }
+        let particles: Option<ParticlesCfg> = match tree.remove("particles") {
+            None => None,
+            Some(v @ toml::Value::Table(_)) => Some(parse_section("particles", v)?),
+            Some(v) => return input_err(format!("particles = {v}: must be a table [particles]")),
+        };
         let cfg = Config {
             problem: ProblemSection { name, params: problem },
             domain,
@@ -481,6 +552,7 @@ impl Config {
             scheme,
             fluids,
             output,
+            particles,
         };
         cfg.validate()?;
         Ok(cfg)
@@ -669,8 +741,87 @@ impl Config {
                 ));
             }
         }
-        if self.fluids.is_empty() {
-            return input_err("no fluid: add a [fluids.<name>] table (e.g. [fluids.gas] kind = \"adiabatic\")");
+        if self.fluids.is_empty() && self.particles.is_none() {
+            return input_err("no fluid and no particles: add a [fluids.<name>] table (e.g. [fluids.gas] kind = \"adiabatic\") or a [particles] table");
+        }
+        if let Some(p) = &self.particles {
+            self.validate_particles(p)?;
+        }
+        Ok(())
+    }
+
+    fn validate_particles(&self, p: &ParticlesCfg) -> Result<(), RunError> {
+        let nd = self.domain.n.len();
+        let pos = |k: &str, v: Option<f64>| -> Result<f64, RunError> {
+            match v {
+                Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+                Some(x) => input_err(format!("particles.{k} = {x}: must be a finite number > 0")),
+                None => input_err(format!("particles.{k} is required for drag = \"{:?}\"", p.drag).to_lowercase()),
+            }
+        };
+        match p.drag {
+            DragLaw::None => {
+                if p.backreaction {
+                    return input_err(
+                        "particles.backreaction = true needs a drag law (particles.drag = \"constant\" or \"epstein\")",
+                    );
+                }
+            }
+            DragLaw::Constant => {
+                pos("stopping_time", p.stopping_time)?;
+            }
+            DragLaw::Epstein => {
+                pos("grain_size", p.grain_size)?;
+                pos("grain_density", p.grain_density)?;
+            }
+        }
+        if p.drag != DragLaw::None {
+            let gas = p.gas.as_deref().unwrap_or("gas");
+            match self.fluids.get(gas) {
+                Some(f) if f.kind != FluidKind::Dust => {}
+                Some(_) => {
+                    return input_err(format!(
+                        "particles.gas = \"{gas}\": the drag needs a gas fluid (adiabatic or isothermal), not dust"
+                    ))
+                }
+                None => {
+                    return input_err(format!(
+                        "particles.drag needs the gas fluid [fluids.{gas}]; add it or name another with particles.gas"
+                    ))
+                }
+            }
+        } else if p.gas.is_some() {
+            return input_err("particles.gas is only used with a drag law (particles.drag)");
+        }
+        if let Some(a) = &p.acceleration {
+            if a.len() != nd || !a.iter().all(|x| x.is_finite()) {
+                return input_err(format!(
+                    "particles.acceleration = {a:?}: give {nd} finite numbers (one per dimension)"
+                ));
+            }
+        }
+        if !(p.max_cell_fraction > 0.0 && p.max_cell_fraction <= 1.0) {
+            return input_err(format!(
+                "particles.max_cell_fraction = {}: must be in (0, 1]",
+                p.max_cell_fraction
+            ));
+        }
+        if p.backreaction {
+            return input_err("particles.backreaction = true: the back-reaction of the drag on the gas is not available in this version; set it to false");
+        }
+        if p.sticking.mode != StickingMode::None {
+            return input_err(
+                format!(
+                    "particles.sticking.mode = \"{:?}\": sticking is not available in this version; use \"none\"",
+                    p.sticking.mode
+                )
+                .to_lowercase(),
+            );
+        }
+        if let Some(r) = p.sticking.radius {
+            if !(r.is_finite() && r > 0.0) {
+                return input_err(format!("particles.sticking.radius = {r}: must be a finite number > 0"));
+            }
         }
         Ok(())
     }

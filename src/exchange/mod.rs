@@ -11,6 +11,8 @@
 //! The code knows nothing of physics: arrays are `nvar` variables of the block layout of
 //! [`crate::mesh::BlockGeom`], and reflection signs come from the caller.
 
+pub mod particles;
+
 use mpi::request::scope;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;

@@ -16,6 +16,7 @@ use mpi::traits::*;
 use crate::error::RunError;
 use crate::fluid::{Block, Fluids, EN, MX, RHO};
 use crate::mesh::Domain;
+use crate::particles::Particles;
 use h5par::{BoxData, ParFile};
 
 /// Version of the software written into every file.
@@ -100,10 +101,11 @@ pub fn write_gdf(
     dom: &Domain,
     fluids: &Fluids,
     blocks: &[Block],
+    particles: Option<&[Particles]>,
     meta: &OutputMeta,
 ) -> Result<(), RunError> {
     let tmp = temp_path(path);
-    let res = write_gdf_inner(comm, &tmp, dom, fluids, blocks, meta);
+    let res = write_gdf_inner(comm, &tmp, dom, fluids, blocks, particles, meta);
     // Agree on success before the file is renamed into place.
     let ok_local = res.is_ok() as i32;
     let mut ok = 0i32;
@@ -130,6 +132,7 @@ fn write_gdf_inner(
     dom: &Domain,
     fluids: &Fluids,
     blocks: &[Block],
+    particles: Option<&[Particles]>,
     meta: &OutputMeta,
 ) -> Result<(), RunError> {
     let ctx = |e: hdf5::Error| RunError::Other(format!("writing '{}': {e}", path.display()));
@@ -183,8 +186,31 @@ fn write_gdf_inner(
         .map_err(ctx)?;
     f.write_small(&root, "grid_dimensions", &[1, 3], &dom.n.map(|x| x as i64))
         .map_err(ctx)?;
-    f.write_small(&root, "grid_particle_count", &[1, 1], &[0i64])
+    let np_local: u64 = particles.map(|ps| ps.iter().map(|p| p.len() as u64).sum()).unwrap_or(0);
+    let mut np_total = 0u64;
+    comm.all_reduce_into(&np_local, &mut np_total, mpi::collective::SystemOperation::sum());
+    f.write_small(&root, "grid_particle_count", &[1, 1], &[np_total as i64])
         .map_err(ctx)?;
+    if let Some(ps) = particles {
+        // One collective 1-D dataset per quantity; each rank writes its particles (all its
+        // blocks) at the offset given by an exclusive scan of the counts.
+        let g = f.file().create_group("particles").map_err(ctx)?;
+        let cat_u = |get: &dyn Fn(&Particles) -> &Vec<u64>| -> Vec<u64> {
+            ps.iter().flat_map(|p| get(p).iter().copied()).collect()
+        };
+        let cat_f = |get: &dyn Fn(&Particles) -> &Vec<f64>| -> Vec<f64> {
+            ps.iter().flat_map(|p| get(p).iter().copied()).collect()
+        };
+        f.write_concat(&g, "id", &cat_u(&|p| &p.id)).map_err(ctx)?;
+        f.write_concat(&g, "mass", &cat_f(&|p| &p.mass)).map_err(ctx)?;
+        for (q, ax) in ["x", "y", "z"].iter().enumerate() {
+            f.write_concat(&g, ax, &cat_f(&|p| &p.x[q])).map_err(ctx)?;
+        }
+        for (q, ax) in ["vx", "vy", "vz"].iter().enumerate() {
+            f.write_concat(&g, ax, &cat_f(&|p| &p.v[q])).map_err(ctx)?;
+        }
+        f.write_concat(&g, "monomers", &cat_u(&|p| &p.monomers)).map_err(ctx)?;
+    }
 
     let data = f.file().create_group("data").map_err(ctx)?;
     let grid = data.create_group("grid_0000000000").map_err(ctx)?;

@@ -8,8 +8,10 @@ use crate::config::{Config, FluidKind};
 use crate::error::{input_err, RunError};
 use crate::fluid::{Block, Fluid, Fluids, EN, MX, RHO};
 use crate::mesh::Domain;
+use crate::particles::Particle;
 
 mod dust_fronts;
+mod dust_in_gas;
 mod dust_sine;
 mod sedov;
 mod sod;
@@ -19,10 +21,16 @@ mod sound_wave;
 pub trait Problem: Send {
     /// Fills the interior cells of `b` (ghosts are filled afterwards by the exchange).
     fn init_block(&self, dom: &Domain, fluids: &Fluids, b: &mut Block);
+
+    /// Adjusts the initial particles made from `[particles.init]` (all of the domain, the
+    /// same on every rank), e.g. sets their velocities. The default keeps them.
+    fn init_particles(&self, _dom: &Domain, _particles: &mut Vec<Particle>) -> Result<(), RunError> {
+        Ok(())
+    }
 }
 
 /// Names of the registered problems.
-pub const NAMES: &[&str] = &["sod", "sound_wave", "sedov", "dust_sine", "dust_fronts"];
+pub const NAMES: &[&str] = &["sod", "sound_wave", "sedov", "dust_sine", "dust_fronts", "dust_in_gas"];
 
 /// Builds the problem the scene names, with its parameters checked.
 pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Problem>, RunError> {
@@ -33,6 +41,7 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "sedov" => Box::new(sedov::Sedov::new(p, fluids, dom)?),
         "dust_sine" => Box::new(dust_sine::DustSine::new(p, fluids, dom)?),
         "dust_fronts" => Box::new(dust_fronts::DustFronts::new(p, fluids, dom)?),
+        "dust_in_gas" => Box::new(dust_in_gas::DustInGas::new(p, fluids, dom)?),
         other => {
             let hint = match crate::config::nearest(other, NAMES.iter().copied()) {
                 Some(n) => format!("; did you mean '{n}'?"),

@@ -1,0 +1,159 @@
+//! Messages of particle records between neighbouring ranks: migration after a drift, and
+//! halo copies for the neighbour searches. Each rank talks only to the ranks that own a block
+//! next to one of its own (faces, edges and corners, periodic images included), one message
+//! each way per exchange, so the cost grows with the particles that cross, not with the
+//! number of ranks.
+
+use mpi::request::scope;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+use crate::mesh::{Decomposition, Domain};
+
+/// The neighbour blocks (up to 26) of block `b`, with the periodic shift (in domain lengths,
+/// -1, 0 or 1 per dimension) under which each is seen from `b`. A block may appear several
+/// times with different shifts (periodic with few blocks). `b` itself appears with non-zero
+/// shifts only.
+pub fn neighbour_blocks(dom: &Domain, dec: &Decomposition, b: usize) -> Vec<(usize, [i32; 3])> {
+    let mut out = Vec::new();
+    let bi = dec.blocks[b].bidx;
+    let r = |d: usize| if dom.active[d] { -1i32..=1 } else { 0..=0 };
+    for dz in r(2) {
+        for dy in r(1) {
+            for dx in r(0) {
+                let off = [dx, dy, dz];
+                if off == [0, 0, 0] {
+                    continue;
+                }
+                let mut idx = [0usize; 3];
+                let mut shift = [0i32; 3];
+                let mut ok = true;
+                for d in 0..3 {
+                    let n = dec.nb[d] as i64;
+                    let mut c = bi[d] as i64 + off[d] as i64;
+                    if c < 0 || c >= n {
+                        if dom.bc[d][if c < 0 { 0 } else { 1 }] != crate::mesh::Boundary::Periodic {
+                            ok = false;
+                            break;
+                        }
+                        shift[d] = if c < 0 { -1 } else { 1 };
+                        c = c.rem_euclid(n);
+                    }
+                    idx[d] = c as usize;
+                }
+                if !ok {
+                    continue;
+                }
+                let nb = idx[0] + dec.nb[0] * (idx[1] + dec.nb[1] * idx[2]);
+                if nb == b && shift == [0, 0, 0] {
+                    continue;
+                }
+                if !out.contains(&(nb, shift)) {
+                    out.push((nb, shift));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The ranks this rank exchanges particle records with.
+#[derive(Debug, Clone)]
+pub struct Peers {
+    /// Neighbour ranks (other than this one), ascending.
+    pub ranks: Vec<usize>,
+    counts_out: Vec<u64>,
+    counts_in: Vec<u64>,
+}
+
+impl Peers {
+    /// The neighbour ranks of `rank`'s blocks.
+    pub fn new(dom: &Domain, dec: &Decomposition, rank: usize) -> Peers {
+        let mut ranks: Vec<usize> = dec
+            .local_blocks(rank)
+            .into_iter()
+            .flat_map(|b| neighbour_blocks(dom, dec, b))
+            .map(|(nb, _)| dec.owner[nb])
+            .filter(|&r| r != rank)
+            .collect();
+        ranks.sort_unstable();
+        ranks.dedup();
+        let n = ranks.len();
+        Peers {
+            ranks,
+            counts_out: vec![0; n],
+            counts_in: vec![0; n],
+        }
+    }
+
+    /// Position of `rank` among the peers.
+    pub fn index(&self, rank: usize) -> Option<usize> {
+        self.ranks.binary_search(&rank).ok()
+    }
+
+    /// Sends `out[i]` to peer `i` and receives into `inp[i]` from it (buffers are reused:
+    /// `inp[i]` is resized to the incoming length). Collective among neighbours.
+    pub fn exchange(&mut self, comm: &SimpleCommunicator, out: &[Vec<f64>], inp: &mut [Vec<f64>]) -> u64 {
+        let n = self.ranks.len();
+        if n == 0 {
+            return 0;
+        }
+        for i in 0..n {
+            self.counts_out[i] = out[i].len() as u64;
+        }
+        let tag_n = 100;
+        let tag_d = 101;
+        let (ranks, co, ci) = (&self.ranks, &self.counts_out, &mut self.counts_in);
+        scope(|sc| {
+            let mut reqs = Vec::with_capacity(2 * n);
+            for (c, &r) in ci.iter_mut().zip(ranks) {
+                reqs.push(
+                    comm.process_at_rank(r as i32)
+                        .immediate_receive_into_with_tag(sc, c, tag_n),
+                );
+            }
+            let mut sreqs = Vec::with_capacity(n);
+            for (c, &r) in co.iter().zip(ranks) {
+                sreqs.push(comm.process_at_rank(r as i32).immediate_send_with_tag(sc, c, tag_n));
+            }
+            for r in reqs {
+                r.wait();
+            }
+            for r in sreqs {
+                r.wait();
+            }
+        });
+        for (b, &c) in inp.iter_mut().zip(ci.iter()) {
+            b.resize(c as usize, 0.0);
+        }
+        let mut sent = 0u64;
+        scope(|sc| {
+            let mut reqs = Vec::with_capacity(n);
+            for (b, &r) in inp.iter_mut().zip(ranks) {
+                if !b.is_empty() {
+                    reqs.push(
+                        comm.process_at_rank(r as i32)
+                            .immediate_receive_into_with_tag(sc, &mut b[..], tag_d),
+                    );
+                }
+            }
+            let mut sreqs = Vec::with_capacity(n);
+            for (b, &r) in out.iter().zip(ranks) {
+                if !b.is_empty() {
+                    sent += b.len() as u64;
+                    sreqs.push(
+                        comm.process_at_rank(r as i32)
+                            .immediate_send_with_tag(sc, &b[..], tag_d),
+                    );
+                }
+            }
+            for r in reqs {
+                r.wait();
+            }
+            for r in sreqs {
+                r.wait();
+            }
+        });
+        sent
+    }
+}

@@ -1,0 +1,297 @@
+//! Initial particle sets from `[particles.init]`: a lattice, random positions in a region, or
+//! a file (CSV with a header `x,y,z,vx,vy,vz,mass`, or an HDF5 file with the `/particles`
+//! datasets of an output). Every rank builds the same global list (ids 0, 1, 2, ... in a fixed
+//! order); random draws for particle `id` come from its own ChaCha stream (seed, stream = id),
+//! so the set does not depend on the number of ranks.
+
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+
+use super::Particle;
+use crate::error::{input_err, RunError};
+use crate::mesh::Domain;
+
+/// How the initial particles are made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum InitKind {
+    /// No particles from the generic initialiser (the problem may make its own).
+    #[default]
+    None,
+    /// `per_cell` particles per cell and dimension, evenly spaced.
+    Lattice,
+    /// `count` particles at uniformly random positions in the region.
+    Random,
+    /// Read from `file`.
+    File,
+}
+
+/// `[particles.init]`.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct InitCfg {
+    /// Which initialiser.
+    #[serde(default)]
+    pub kind: InitKind,
+    /// Lattice: particles per cell along each dimension (one entry per dimension).
+    #[serde(default)]
+    pub per_cell: Option<Vec<usize>>,
+    /// Random: number of particles.
+    #[serde(default)]
+    pub count: Option<u64>,
+    /// Region (default: the domain), low corner.
+    #[serde(default)]
+    pub region_lo: Option<Vec<f64>>,
+    /// Region, high corner.
+    #[serde(default)]
+    pub region_hi: Option<Vec<f64>>,
+    /// Mean velocity (one entry per dimension; default at rest).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// Random: each velocity component drawn uniformly within +-velocity_spread of the mean.
+    #[serde(default)]
+    pub velocity_spread: f64,
+    /// Mass of each particle (default: 1 / number of particles).
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// Seed of the random streams.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// File: path of a CSV or HDF5 file.
+    #[serde(default)]
+    pub file: Option<PathBuf>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+fn vec3(v: &Option<Vec<f64>>, default: [f64; 3], key: &str, nd: usize) -> Result<[f64; 3], RunError> {
+    match v {
+        None => Ok(default),
+        Some(x) if x.len() == nd && x.iter().all(|a| a.is_finite()) => {
+            let mut r = default;
+            r[..nd].copy_from_slice(x);
+            Ok(r)
+        }
+        Some(x) => input_err(format!(
+            "particles.init.{key} = {x:?}: give {nd} finite numbers (one per dimension)"
+        )),
+    }
+}
+
+/// The global initial particle list of `cfg` in `dom`.
+pub fn initial_particles(cfg: &InitCfg, dom: &Domain, base: &Path) -> Result<Vec<Particle>, RunError> {
+    let nd = dom.ndim;
+    let lo = vec3(&cfg.region_lo, dom.lo, "region_lo", nd)?;
+    let hi = vec3(&cfg.region_hi, dom.hi, "region_hi", nd)?;
+    for d in 0..nd {
+        if !(lo[d] >= dom.lo[d] && hi[d] <= dom.hi[d] && lo[d] < hi[d]) {
+            return input_err(format!(
+                "particles.init: the region [{}, {}] along dimension {d} must lie inside the domain [{}, {}] with lo < hi",
+                lo[d], hi[d], dom.lo[d], dom.hi[d]
+            ));
+        }
+    }
+    let v0 = vec3(&cfg.velocity, [0.0; 3], "velocity", nd)?;
+    if !(cfg.velocity_spread.is_finite() && cfg.velocity_spread >= 0.0) {
+        return input_err(format!(
+            "particles.init.velocity_spread = {}: must be >= 0",
+            cfg.velocity_spread
+        ));
+    }
+    if let Some(m) = cfg.mass {
+        if !(m.is_finite() && m > 0.0) {
+            return input_err(format!("particles.init.mass = {m}: must be > 0"));
+        }
+    }
+    let mut out = Vec::new();
+    match cfg.kind {
+        InitKind::None => {}
+        InitKind::Lattice => {
+            let Some(pc) = &cfg.per_cell else {
+                return input_err("particles.init.per_cell is required for kind = \"lattice\" (e.g. per_cell = [4])");
+            };
+            if pc.len() != nd || pc.iter().any(|k| !(1..=64).contains(k)) {
+                return input_err(format!("particles.init.per_cell = {pc:?}: give {nd} entries in 1..=64"));
+            }
+            let mut k = [1usize; 3];
+            k[..nd].copy_from_slice(pc);
+            // Lattice points evenly spaced at (i + 1/2)/k of each cell, inside the region.
+            let axis = |d: usize| -> Vec<f64> {
+                let nsub = dom.n[d] * k[d];
+                let h = (dom.hi[d] - dom.lo[d]) / nsub as f64;
+                (0..nsub)
+                    .map(|i| dom.lo[d] + (i as f64 + 0.5) * h)
+                    .filter(|&x| !dom.active[d] || (x >= lo[d] && x < hi[d]))
+                    .collect()
+            };
+            let ax = [axis(0), axis(1), axis(2)];
+            let ax: Vec<Vec<f64>> = (0..3)
+                .map(|d| {
+                    if dom.active[d] {
+                        ax[d].clone()
+                    } else {
+                        vec![0.5 * (dom.lo[d] + dom.hi[d])]
+                    }
+                })
+                .collect();
+            let total = (ax[0].len() * ax[1].len() * ax[2].len()) as f64;
+            let mass = cfg.mass.unwrap_or(1.0 / total.max(1.0));
+            for &z in &ax[2] {
+                for &y in &ax[1] {
+                    for &x in &ax[0] {
+                        out.push(Particle {
+                            id: out.len() as u64,
+                            mass,
+                            x: [x, y, z],
+                            v: v0,
+                            monomers: 1,
+                        });
+                    }
+                }
+            }
+        }
+        InitKind::Random => {
+            let Some(n) = cfg.count else {
+                return input_err("particles.init.count is required for kind = \"random\"");
+            };
+            if n > 200_000_000 {
+                return input_err(format!("particles.init.count = {n}: more than 2e8 particles"));
+            }
+            let mass = cfg.mass.unwrap_or(1.0 / (n.max(1) as f64));
+            for id in 0..n {
+                let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+                rng.set_stream(id);
+                let mut x = [0.0; 3];
+                let mut v = v0;
+                for d in 0..3 {
+                    x[d] = if dom.active[d] {
+                        let p = lo[d] + (hi[d] - lo[d]) * rng.random::<f64>();
+                        if p >= hi[d] {
+                            lo[d]
+                        } else {
+                            p
+                        }
+                    } else {
+                        0.5 * (dom.lo[d] + dom.hi[d])
+                    };
+                }
+                for d in 0..nd {
+                    v[d] += cfg.velocity_spread * (2.0 * rng.random::<f64>() - 1.0);
+                }
+                out.push(Particle {
+                    id,
+                    mass,
+                    x,
+                    v,
+                    monomers: 1,
+                });
+            }
+        }
+        InitKind::File => {
+            let Some(f) = &cfg.file else {
+                return input_err("particles.init.file is required for kind = \"file\"");
+            };
+            let path = if f.is_absolute() { f.clone() } else { base.join(f) };
+            out = read_file(&path, nd)?;
+            for p in &out {
+                for d in 0..nd {
+                    if !(p.x[d] >= dom.lo[d] && p.x[d] < dom.hi[d]) {
+                        return input_err(format!(
+                            "particles.init.file '{}': particle {} lies outside the domain",
+                            path.display(),
+                            p.id
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn read_file(path: &Path, nd: usize) -> Result<Vec<Particle>, RunError> {
+    let name = path.display();
+    let is_h5 = path.extension().is_some_and(|e| e == "h5" || e == "hdf5");
+    let mut out = Vec::new();
+    if is_h5 {
+        let f = hdf5::File::open(path).map_err(|e| RunError::Input(format!("particles.init.file '{name}': {e}")))?;
+        let col = |n: &str| -> Result<Vec<f64>, RunError> {
+            f.dataset(&format!("particles/{n}"))
+                .and_then(|d| d.read_raw::<f64>())
+                .map_err(|e| RunError::Input(format!("particles.init.file '{name}': /particles/{n}: {e}")))
+        };
+        let (x, y, z, vx, vy, vz, m) = (
+            col("x")?,
+            col("y")?,
+            col("z")?,
+            col("vx")?,
+            col("vy")?,
+            col("vz")?,
+            col("mass")?,
+        );
+        let n = x.len();
+        if [&y, &z, &vx, &vy, &vz, &m].iter().any(|c| c.len() != n) {
+            return input_err(format!(
+                "particles.init.file '{name}': /particles datasets differ in length"
+            ));
+        }
+        for i in 0..n {
+            out.push(Particle {
+                id: i as u64,
+                mass: m[i],
+                x: [x[i], y[i], z[i]],
+                v: [vx[i], vy[i], vz[i]],
+                monomers: 1,
+            });
+        }
+    } else {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| RunError::Input(format!("particles.init.file '{name}': cannot read: {e}")))?;
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+        let header: Vec<String> = match lines.next() {
+            Some(h) => h.split(',').map(|s| s.trim().to_string()).collect(),
+            None => return input_err(format!("particles.init.file '{name}': empty file")),
+        };
+        let col = |k: &str| header.iter().position(|h| h == k);
+        let Some(im) = col("mass") else {
+            return input_err(format!(
+                "particles.init.file '{name}': the header needs a 'mass' column (x,y,z,vx,vy,vz,mass)"
+            ));
+        };
+        let ix = ["x", "y", "z"].map(col);
+        let iv = ["vx", "vy", "vz"].map(col);
+        for d in 0..nd {
+            if ix[d].is_none() {
+                return input_err(format!(
+                    "particles.init.file '{name}': the header needs a column for the position along dimension {d}"
+                ));
+            }
+        }
+        for (ln, line) in lines.enumerate() {
+            let vals: Result<Vec<f64>, _> = line.split(',').map(|s| s.trim().parse::<f64>()).collect();
+            let vals =
+                vals.map_err(|e| RunError::Input(format!("particles.init.file '{name}': data line {}: {e}", ln + 1)))?;
+            let get = |i: Option<usize>| i.and_then(|i| vals.get(i).copied()).unwrap_or(0.0);
+            let p = Particle {
+                id: out.len() as u64,
+                mass: get(Some(im)),
+                x: ix.map(get),
+                v: iv.map(get),
+                monomers: 1,
+            };
+            if !(p.mass > 0.0 && p.mass.is_finite() && p.x.iter().chain(&p.v).all(|a| a.is_finite())) {
+                return input_err(format!(
+                    "particles.init.file '{name}': data line {}: non-finite value or mass <= 0",
+                    ln + 1
+                ));
+            }
+            out.push(p);
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,169 @@
+//! Dust particles: per-block storage (structure of arrays), interpolation kernels, the
+//! aerodynamic drag update and the kick-drift-kick leap-frog.
+//!
+//! Particles live on the same blocks as the grid. Each block keeps the particles whose
+//! position lies inside it; after a drift, those that left are handed to the block that now
+//! owns them ([`crate::exchange::particles`]).
+
+pub mod drag;
+pub mod init;
+pub mod kernel;
+pub mod push;
+
+use serde::Deserialize;
+
+/// One particle as a record (for creation, migration and messages).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    /// Unique, stable id.
+    pub id: u64,
+    /// Mass (density × volume units of the grid, unit extent in unused dimensions).
+    pub mass: f64,
+    /// Position.
+    pub x: [f64; 3],
+    /// Velocity.
+    pub v: [f64; 3],
+    /// Number of original particles it holds.
+    pub monomers: u64,
+}
+
+/// Number of f64 words of a particle record in messages (ids and counts bit-cast).
+pub const RECORD: usize = 9;
+
+impl Particle {
+    /// The particle as message words (u64 fields bit-cast, so the round trip is exact).
+    pub fn to_words(&self) -> [f64; RECORD] {
+        [
+            f64::from_bits(self.id),
+            self.mass,
+            self.x[0],
+            self.x[1],
+            self.x[2],
+            self.v[0],
+            self.v[1],
+            self.v[2],
+            f64::from_bits(self.monomers),
+        ]
+    }
+
+    /// The particle of message words written by [`Particle::to_words`].
+    pub fn from_words(w: &[f64]) -> Particle {
+        Particle {
+            id: w[0].to_bits(),
+            mass: w[1],
+            x: [w[2], w[3], w[4]],
+            v: [w[5], w[6], w[7]],
+            monomers: w[8].to_bits(),
+        }
+    }
+}
+
+/// The particles of one block, structure of arrays.
+#[derive(Debug, Clone, Default)]
+pub struct Particles {
+    /// Ids.
+    pub id: Vec<u64>,
+    /// Masses.
+    pub mass: Vec<f64>,
+    /// Positions, per component.
+    pub x: [Vec<f64>; 3],
+    /// Velocities, per component.
+    pub v: [Vec<f64>; 3],
+    /// Monomer counts.
+    pub monomers: Vec<u64>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Appends a particle.
+    pub fn push(&mut self, p: &Particle) {
+        self.id.push(p.id);
+        self.mass.push(p.mass);
+        for q in 0..3 {
+            self.x[q].push(p.x[q]);
+            self.v[q].push(p.v[q]);
+        }
+        self.monomers.push(p.monomers);
+    }
+
+    /// Particle `i` as a record.
+    pub fn get(&self, i: usize) -> Particle {
+        Particle {
+            id: self.id[i],
+            mass: self.mass[i],
+            x: [self.x[0][i], self.x[1][i], self.x[2][i]],
+            v: [self.v[0][i], self.v[1][i], self.v[2][i]],
+            monomers: self.monomers[i],
+        }
+    }
+
+    /// Removes particle `i` by moving the last one into its place.
+    pub fn swap_remove(&mut self, i: usize) {
+        self.id.swap_remove(i);
+        self.mass.swap_remove(i);
+        for q in 0..3 {
+            self.x[q].swap_remove(i);
+            self.v[q].swap_remove(i);
+        }
+        self.monomers.swap_remove(i);
+    }
+
+    /// Sorts the particles by id (a canonical order, independent of how they arrived).
+    pub fn sort_by_id(&mut self, scratch: &mut Vec<usize>) {
+        if self.id.windows(2).all(|w| w[0] < w[1]) {
+            return;
+        }
+        scratch.clear();
+        scratch.extend(0..self.len());
+        scratch.sort_unstable_by_key(|&i| self.id[i]);
+        let perm = scratch.clone();
+        fn apply<T: Copy>(v: &mut [T], perm: &[usize]) {
+            let old = v.to_vec();
+            for (k, &i) in perm.iter().enumerate() {
+                v[k] = old[i];
+            }
+        }
+        apply(&mut self.id, &perm);
+        apply(&mut self.mass, &perm);
+        for q in 0..3 {
+            apply(&mut self.x[q], &perm);
+            apply(&mut self.v[q], &perm);
+        }
+        apply(&mut self.monomers, &perm);
+    }
+}
+
+/// Interpolation (and deposit) kernel between particles and cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Kernel {
+    /// Nearest grid point: the cell that holds the particle.
+    Ngp,
+    /// Cloud in cell: linear weights over the 2 nearest cells per dimension (the default).
+    #[default]
+    Cic,
+    /// Triangular shaped cloud: quadratic weights over the 3 nearest cells per dimension.
+    Tsc,
+}
+
+/// The law of the stopping time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DragLaw {
+    /// No drag.
+    #[default]
+    None,
+    /// A constant stopping time `stopping_time`.
+    Constant,
+    /// Epstein: t_s = rho_grain a / (rho_gas v_th), v_th = sqrt(8/pi) c_s.
+    Epstein,
+}

@@ -1,0 +1,200 @@
+//! The particle push of one block: gas quantities interpolated to the particles, the drag
+//! kick, the drift, and the placement of a particle after its drift (domain boundaries and
+//! the block that owns it).
+
+use super::drag::{epstein, kick};
+use super::kernel::{Stencil1, FLAT};
+use super::{DragLaw, Kernel, Particles};
+use crate::config::FluidKind;
+use crate::fluid::{Block, Fluid, EN, MX, RHO};
+use crate::mesh::{Boundary, Decomposition, Domain};
+
+/// What a kick needs besides the particles and the gas.
+#[derive(Debug, Clone)]
+pub struct KickPar {
+    /// Interpolation kernel.
+    pub kernel: Kernel,
+    /// Stopping-time law.
+    pub law: DragLaw,
+    /// Constant stopping time (drag = constant).
+    pub t_stop: f64,
+    /// Grain material density and radius (Epstein).
+    pub grain: (f64, f64),
+    /// External acceleration.
+    pub accel: [f64; 3],
+    /// The gas fluid of the drag.
+    pub gas: Option<Fluid>,
+}
+
+#[inline]
+fn stencils(dom: &Domain, k: Kernel, x: [f64; 3], off: [usize; 3], ng: [usize; 3]) -> [Stencil1; 3] {
+    std::array::from_fn(|d| {
+        if dom.active[d] {
+            let mut s = k.stencil(x[d], dom.lo[d], dom.dx[d]);
+            // Global to local (ghost-inclusive) cell index.
+            s.first += ng[d] as i64 - off[d] as i64;
+            s
+        } else {
+            FLAT
+        }
+    })
+}
+
+/// Gas density, velocity and sound speed interpolated at a particle.
+#[inline]
+fn gas_at(b: &Block, gas: &Fluid, st: &[Stencil1; 3], want_cs: bool) -> (f64, [f64; 3], f64) {
+    let g = &b.geom;
+    let len = g.len;
+    let (mut rho, mut u, mut cs) = (0.0, [0.0; 3], 0.0);
+    for kz in 0..st[2].n {
+        for ky in 0..st[1].n {
+            let wzy = st[2].w[kz] * st[1].w[ky];
+            for kx in 0..st[0].n {
+                let w = wzy * st[0].w[kx];
+                let c = g.idx(
+                    (st[0].first + kx as i64) as usize,
+                    (st[1].first + ky as i64) as usize,
+                    (st[2].first + kz as i64) as usize,
+                );
+                let r = b.u[(gas.var0 + RHO) * len + c];
+                let ir = 1.0 / r;
+                let m = [0, 1, 2].map(|q| b.u[(gas.var0 + MX + q) * len + c]);
+                for q in 0..3 {
+                    u[q] += w * m[q] * ir;
+                }
+                if want_cs {
+                    rho += w * r;
+                    let c2 = match gas.kind {
+                        FluidKind::Adiabatic => {
+                            let e = b.u[(gas.var0 + EN) * len + c];
+                            (gas.gamma * gas.pressure(r, m, e) * ir).max(0.0).sqrt()
+                        }
+                        _ => gas.cs_iso,
+                    };
+                    cs += w * c2;
+                }
+            }
+        }
+    }
+    (rho, u, cs)
+}
+
+/// Kicks every particle of `p` (in block `b`) by `h`: drag toward the interpolated gas
+/// velocity with the exact exponential update, plus the external acceleration.
+pub fn kick_block(dom: &Domain, b: &Block, p: &mut Particles, par: &KickPar, h: f64) {
+    let (off, ng) = (b.geom.off, b.geom.ng);
+    for i in 0..p.len() {
+        let x = [p.x[0][i], p.x[1][i], p.x[2][i]];
+        let (u, ts) = match (&par.gas, par.law) {
+            (Some(gas), DragLaw::Constant) => {
+                let st = stencils(dom, par.kernel, x, off, ng);
+                (gas_at(b, gas, &st, false).1, par.t_stop)
+            }
+            (Some(gas), DragLaw::Epstein) => {
+                let st = stencils(dom, par.kernel, x, off, ng);
+                let (rho, u, cs) = gas_at(b, gas, &st, true);
+                (u, epstein(par.grain.0, par.grain.1, rho, cs))
+            }
+            _ => ([0.0; 3], f64::INFINITY),
+        };
+        for q in 0..3 {
+            p.v[q][i] = kick(p.v[q][i], u[q], par.accel[q], ts, h);
+        }
+    }
+}
+
+/// Moves every particle of `p` by `dt` along the active dimensions.
+pub fn drift(dom: &Domain, p: &mut Particles, dt: f64) {
+    for d in 0..3 {
+        if dom.active[d] {
+            for (x, v) in p.x[d].iter_mut().zip(&p.v[d]) {
+                *x += v * dt;
+            }
+        }
+    }
+}
+
+/// Where a particle goes after its drift.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    /// It belongs to this block.
+    Block(usize),
+    /// It left through an outflow face.
+    Lost,
+}
+
+/// Applies the domain boundaries to a particle (periodic: wrap; reflecting: mirror position
+/// and velocity; outflow: lost) and returns the block that owns it.
+pub fn place(dom: &Domain, dec: &Decomposition, x: &mut [f64; 3], v: &mut [f64; 3]) -> Place {
+    let mut bidx = [0usize; 3];
+    for d in 0..3 {
+        if !dom.active[d] {
+            continue;
+        }
+        let (lo, hi) = (dom.lo[d], dom.hi[d]);
+        if x[d] < lo || x[d] >= hi {
+            let side = if x[d] < lo { 0 } else { 1 };
+            match dom.bc[d][side] {
+                Boundary::Outflow => return Place::Lost,
+                Boundary::Periodic => {
+                    let l = hi - lo;
+                    if side == 0 {
+                        x[d] += l;
+                        if x[d] >= hi {
+                            x[d] = lo;
+                        }
+                    } else {
+                        x[d] -= l;
+                        if x[d] < lo {
+                            x[d] = lo;
+                        }
+                    }
+                }
+                Boundary::Reflecting => {
+                    x[d] = if side == 0 { 2.0 * lo - x[d] } else { 2.0 * hi - x[d] };
+                    v[d] = -v[d];
+                    // A particle exactly on the high face belongs to the last cell.
+                    if x[d] >= hi {
+                        x[d] = hi - (hi - lo) * f64::EPSILON;
+                    }
+                    if x[d] < lo {
+                        x[d] = lo;
+                    }
+                }
+            }
+        }
+        let c = (((x[d] - lo) / dom.dx[d]).floor() as i64).clamp(0, dom.n[d] as i64 - 1) as usize;
+        bidx[d] = c / dec.bsize[d];
+    }
+    Place::Block(bidx[0] + dec.nb[0] * (bidx[1] + dec.nb[1] * bidx[2]))
+}
+
+/// The block that owns a particle at `x` inside the domain.
+pub fn owner_block(dom: &Domain, dec: &Decomposition, x: [f64; 3]) -> usize {
+    let mut bidx = [0usize; 3];
+    for d in 0..3 {
+        if dom.active[d] {
+            let c = (((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64).clamp(0, dom.n[d] as i64 - 1) as usize;
+            bidx[d] = c / dec.bsize[d];
+        }
+    }
+    bidx[0] + dec.nb[0] * (bidx[1] + dec.nb[1] * bidx[2])
+}
+
+/// Largest |v_d| / dx_d over the particles of `p` (the rate of the particle step limit), and
+/// whether all positions and velocities are finite.
+pub fn rate(dom: &Domain, p: &Particles) -> (f64, bool) {
+    let mut r = 0.0f64;
+    let mut ok = true;
+    for d in 0..3 {
+        let idx = 1.0 / dom.dx[d];
+        for (x, v) in p.x[d].iter().zip(&p.v[d]) {
+            ok &= x.is_finite() && v.is_finite();
+            if dom.active[d] {
+                let a = v.abs() * idx;
+                r = if a > r { a } else { r };
+            }
+        }
+    }
+    (r, ok)
+}

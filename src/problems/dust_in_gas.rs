@@ -1,0 +1,70 @@
+//! The seed paper's third scene: dust particles with random positions and velocities in gas
+//! of uniform density moving with uniform velocity along +y (2D). Aerodynamic drag makes the
+//! particles lose their random velocities and move with the gas. The particles come from
+//! `[particles.init]` (random positions and velocities); this problem sets the gas.
+
+use serde::Deserialize;
+
+use super::{need_fluid, set_primitive, Problem};
+use crate::config::{problem_params, FluidKind};
+use crate::error::{input_err, RunError};
+use crate::fluid::{Block, Fluid, Fluids};
+use crate::mesh::Domain;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Params {
+    /// Gas density.
+    #[serde(default = "one")]
+    rho_gas: f64,
+    /// Gas velocity along +y.
+    #[serde(default = "half")]
+    v_gas: f64,
+    /// Gas pressure (adiabatic gas only).
+    #[serde(default = "one")]
+    p_gas: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn half() -> f64 {
+    0.5
+}
+
+/// Uniform gas moving upward.
+pub struct DustInGas {
+    q: Params,
+    gas: Fluid,
+}
+
+impl DustInGas {
+    /// Reads `[problem]` and checks for a gas fluid `gas` and a 2D or 3D domain.
+    pub fn new(p: &toml::Table, fluids: &Fluids, dom: &Domain) -> Result<Self, RunError> {
+        let q: Params = problem_params(p)?;
+        let gas = need_fluid(
+            fluids,
+            "dust_in_gas",
+            "gas",
+            &[FluidKind::Isothermal, FluidKind::Adiabatic],
+        )?
+        .clone();
+        if !dom.active[1] {
+            return input_err("problem 'dust_in_gas' needs a y dimension: give domain.n two or three entries");
+        }
+        if !(q.rho_gas > 0.0 && q.rho_gas.is_finite() && q.p_gas > 0.0 && q.p_gas.is_finite() && q.v_gas.is_finite()) {
+            return input_err("problem.rho_gas and problem.p_gas must be > 0 and problem.v_gas finite");
+        }
+        Ok(DustInGas { q, gas })
+    }
+}
+
+impl Problem for DustInGas {
+    fn init_block(&self, _dom: &Domain, _fluids: &Fluids, b: &mut Block) {
+        let mut cells = vec![];
+        b.for_interior(|_, _, _, c| cells.push(c));
+        for c in cells {
+            set_primitive(b, &self.gas, c, self.q.rho_gas, [0.0, self.q.v_gas, 0.0], self.q.p_gas);
+        }
+    }
+}
