@@ -238,6 +238,17 @@ pub struct PartSim {
     pub pushes: u64,
     /// Particles that moved farther than a neighbour rank (a failure).
     pub stray: u64,
+    /// Whether the gas feels the drag.
+    pub backreaction: bool,
+    /// Per local block: neighbour blocks and the shift of positions into their frame.
+    targets: Vec<Vec<(usize, [f64; 3])>>,
+    /// Per local block: halo copies of neighbouring particles.
+    halos: Vec<Vec<Particle>>,
+    /// Per local block: dust density deposited by the particles (block layout).
+    rho_d: Vec<Vec<f64>>,
+    list: Vec<Particle>,
+    order: Vec<usize>,
+    dmom: Vec<[f64; 4]>,
 }
 
 impl PartSim {
@@ -272,7 +283,24 @@ impl PartSim {
         }
         let peers = Peers::new(dom, &setup.dec, rank);
         let n = peers.ranks.len();
+        let nl = block_ids.len();
+        let targets = block_ids
+            .iter()
+            .map(|&b| crate::exchange::particles::halo_targets(dom, &setup.dec, b))
+            .collect();
+        let rho_d = if pc.backreaction {
+            vec![vec![0.0; setup.dec.blocks[0].len]; nl]
+        } else {
+            Vec::new()
+        };
         PartSim {
+            backreaction: pc.backreaction,
+            targets,
+            halos: vec![Vec::new(); nl],
+            rho_d,
+            list: Vec::new(),
+            order: Vec::new(),
+            dmom: Vec::new(),
             needs_gas: par.gas.is_some(),
             par,
             frac: pc.max_cell_fraction,
@@ -357,9 +385,16 @@ impl<'c> Sim<'c> {
     pub fn advance(&mut self, dt: f64) {
         // Particles: first half kick with the gas at t (its ghosts are current from the end
         // of the previous step), drift, and hand-over of those that left their block.
-        if let Some(ps) = &mut self.parts {
-            for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
-                kick_block(&self.setup.dom, b, p, &ps.par, 0.5 * dt);
+        if self.parts.is_some() {
+            if self.parts.as_ref().is_some_and(|p| p.backreaction) {
+                // The previous kick changed the gas: its ghosts must be refreshed.
+                let t0 = Instant::now();
+                self.fill_all_ghosts();
+                self.exchange_s += t0.elapsed().as_secs_f64();
+            }
+            self.kick_all(0.5 * dt);
+            let ps = self.parts.as_mut().unwrap();
+            for p in ps.blocks.iter_mut() {
                 drift(&self.setup.dom, p, dt);
             }
             self.migrate();
@@ -393,12 +428,155 @@ impl<'c> Sim<'c> {
             self.fill_all_ghosts();
             self.exchange_s += t0.elapsed().as_secs_f64();
         }
-        if let Some(ps) = &mut self.parts {
+        if self.parts.is_some() {
+            self.kick_all(0.5 * dt);
+            let ps = self.parts.as_mut().unwrap();
+            ps.pushes += ps.count() as u64;
+        }
+    }
+
+    /// Kicks every particle by `h`; with back-reaction also the gas (see
+    /// [`crate::particles::backreaction`]).
+    fn kick_all(&mut self, h: f64) {
+        let dom = &self.setup.dom;
+        let ps = self.parts.as_mut().unwrap();
+        if !ps.backreaction {
             for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
-                kick_block(&self.setup.dom, b, p, &ps.par, 0.5 * dt);
-                ps.pushes += p.len() as u64;
+                kick_block(dom, b, p, &ps.par, h);
+            }
+            return;
+        }
+        self.collect_halos();
+        let (dom, comm) = (&self.setup.dom, self.comm);
+        let ps = self.parts.as_mut().unwrap();
+        let kernel = ps.par.kernel;
+        let gas = ps.par.gas.clone().expect("back-reaction needs a gas");
+        let vol = dom.cell_volume();
+        // 1. Dust density of the particles, interior cells, in id order; then its ghosts.
+        for li in 0..ps.blocks.len() {
+            let g = &self.blocks[li].geom;
+            ps.list.clear();
+            ps.list.extend((0..ps.blocks[li].len()).map(|i| ps.blocks[li].get(i)));
+            ps.list.extend_from_slice(&ps.halos[li]);
+            crate::particles::backreaction::id_order(&ps.list, &mut ps.order);
+            let rd = &mut ps.rho_d[li];
+            rd.fill(0.0);
+            for &i in &ps.order {
+                let p = &ps.list[i];
+                let st = crate::particles::backreaction::local_stencils(dom, kernel, p.x, g);
+                crate::particles::backreaction::deposit(g, &st, p.mass / vol, rd);
             }
         }
+        for d in 0..3 {
+            self.exch.exchange(comm, d, true, &mut ps.rho_d, 1, &[1.0]);
+        }
+        // 2. Kicks of own and halo particles from the same gas state; 3. deposits of what
+        // they gained, with the opposite sign, into the gas, in id order.
+        for li in 0..ps.blocks.len() {
+            let b = &mut self.blocks[li];
+            let g = b.geom.clone();
+            let nloc = ps.blocks[li].len();
+            ps.list.clear();
+            ps.list.extend((0..nloc).map(|i| ps.blocks[li].get(i)));
+            ps.list.extend_from_slice(&ps.halos[li]);
+            ps.dmom.clear();
+            for (i, p) in ps.list.iter().enumerate() {
+                let st = crate::particles::backreaction::local_stencils(dom, kernel, p.x, &g);
+                let (rho_g, u, cs) = crate::particles::push::gas_at(b, &gas, &st, true);
+                let eps = crate::particles::backreaction::interpolate(&g, &st, &ps.rho_d[li]) / rho_g;
+                let ts = match ps.par.law {
+                    crate::particles::DragLaw::Epstein => {
+                        crate::particles::drag::epstein(ps.par.grain.0, ps.par.grain.1, rho_g, cs)
+                    }
+                    _ => ps.par.t_stop,
+                };
+                let mut v1 = [0.0; 3];
+                for q in 0..3 {
+                    v1[q] = crate::particles::backreaction::coupled_kick(p.v[q], u[q], ps.par.accel[q], ts, eps, h);
+                }
+                let dp = [0, 1, 2].map(|q| p.mass * (v1[q] - p.v[q]));
+                let de = 0.5
+                    * p.mass
+                    * ((v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2])
+                        - (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]));
+                ps.dmom.push([dp[0], dp[1], dp[2], de]);
+                if i < nloc {
+                    for q in 0..3 {
+                        ps.blocks[li].v[q][i] = v1[q];
+                    }
+                }
+            }
+            crate::particles::backreaction::id_order(&ps.list, &mut ps.order);
+            let len = g.len;
+            for &i in &ps.order {
+                let st = crate::particles::backreaction::local_stencils(dom, kernel, ps.list[i].x, &g);
+                let dm = ps.dmom[i];
+                for q in 0..3 {
+                    let arr = &mut b.u[(gas.var0 + MX + q) * len..(gas.var0 + MX + q + 1) * len];
+                    crate::particles::backreaction::deposit(&g, &st, -dm[q] / vol, arr);
+                }
+                if gas.nvar > EN {
+                    let arr = &mut b.u[(gas.var0 + EN) * len..(gas.var0 + EN + 1) * len];
+                    crate::particles::backreaction::deposit(&g, &st, -dm[3] / vol, arr);
+                }
+            }
+        }
+    }
+
+    /// Copies of the particles near each local block's faces into the blocks next to them
+    /// (periodic images shifted), for the deposits of the back-reaction.
+    fn collect_halos(&mut self) {
+        let t0 = Instant::now();
+        let (dom, dec) = (&self.setup.dom, &self.setup.dec);
+        let ps = self.parts.as_mut().unwrap();
+        let w = ps.par.kernel.reach() as i64;
+        for h in ps.halos.iter_mut() {
+            h.clear();
+        }
+        for o in ps.out.iter_mut() {
+            o.clear();
+        }
+        let first = ps.block_ids[0];
+        for li in 0..ps.blocks.len() {
+            let g = &dec.blocks[ps.block_ids[li]];
+            let p = &ps.blocks[li];
+            for i in 0..p.len() {
+                let x = [p.x[0][i], p.x[1][i], p.x[2][i]];
+                let near = (0..3).any(|d| {
+                    if !dom.active[d] {
+                        return false;
+                    }
+                    let c = ((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64;
+                    c - (g.off[d] as i64) < w || (g.off[d] + g.n[d]) as i64 - 1 - c < w
+                });
+                if !near {
+                    continue;
+                }
+                for &(nb, shift) in &ps.targets[li] {
+                    let xs = [x[0] + shift[0], x[1] + shift[1], x[2] + shift[2]];
+                    if !crate::exchange::particles::in_halo(dom, dec, nb, xs, w) {
+                        continue;
+                    }
+                    let mut rec = p.get(i);
+                    rec.x = xs;
+                    let owner = dec.owner[nb];
+                    if owner == self.rank {
+                        ps.halos[nb - first].push(rec);
+                    } else if let Some(k) = ps.peers.index(owner) {
+                        ps.out[k].push(f64::from_bits(nb as u64));
+                        ps.out[k].extend_from_slice(&rec.to_words());
+                    }
+                }
+            }
+        }
+        ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        for buf in &ps.inp {
+            for rec in buf.chunks_exact(RECORD + 1) {
+                let nb = rec[0].to_bits() as usize;
+                ps.halos[nb - first].push(Particle::from_words(&rec[1..]));
+            }
+        }
+        self.exchange_s += t0.elapsed().as_secs_f64();
     }
 
     /// Hands every particle that left its block to the block that owns it now: a move on

@@ -806,9 +806,6 @@ impl Config {
                 p.max_cell_fraction
             ));
         }
-        if p.backreaction {
-            return input_err("particles.backreaction = true: the back-reaction of the drag on the gas is not available in this version; set it to false");
-        }
         if p.sticking.mode != StickingMode::None {
             return input_err(
                 format!(

@@ -157,3 +157,30 @@ impl Peers {
         sent
     }
 }
+
+/// The neighbourhood of each local block for halo copies: (neighbour block seen from here,
+/// periodic shift of positions into that block's frame).
+pub fn halo_targets(dom: &Domain, dec: &Decomposition, block: usize) -> Vec<(usize, [f64; 3])> {
+    neighbour_blocks(dom, dec, block)
+        .into_iter()
+        .map(|(nb, s)| {
+            // `nb` lies beyond the domain edge on the `s` side of `block`: our particles
+            // appear there shifted by -s domain lengths.
+            (nb, [0, 1, 2].map(|d| -(s[d] as f64) * (dom.hi[d] - dom.lo[d])))
+        })
+        .collect()
+}
+
+/// Whether a particle at `x` (already in the frame of block `b`) has its cell within `w`
+/// cells outside the interior of `b`.
+pub fn in_halo(dom: &Domain, dec: &Decomposition, b: usize, x: [f64; 3], w: i64) -> bool {
+    let g = &dec.blocks[b];
+    (0..3).all(|d| {
+        if !dom.active[d] {
+            return true;
+        }
+        let c = ((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64;
+        let (lo, hi) = (g.off[d] as i64, (g.off[d] + g.n[d]) as i64);
+        c >= lo - w && c < hi + w
+    })
+}

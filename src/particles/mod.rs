@@ -5,6 +5,7 @@
 //! position lies inside it; after a drift, those that left are handed to the block that now
 //! owns them ([`crate::exchange::particles`]).
 
+pub mod backreaction;
 pub mod drag;
 pub mod init;
 pub mod kernel;

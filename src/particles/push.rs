@@ -42,7 +42,7 @@ fn stencils(dom: &Domain, k: Kernel, x: [f64; 3], off: [usize; 3], ng: [usize; 3
 
 /// Gas density, velocity and sound speed interpolated at a particle.
 #[inline]
-fn gas_at(b: &Block, gas: &Fluid, st: &[Stencil1; 3], want_cs: bool) -> (f64, [f64; 3], f64) {
+pub fn gas_at(b: &Block, gas: &Fluid, st: &[Stencil1; 3], want_cs: bool) -> (f64, [f64; 3], f64) {
     let g = &b.geom;
     let len = g.len;
     let (mut rho, mut u, mut cs) = (0.0, [0.0; 3], 0.0);

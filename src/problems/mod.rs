@@ -13,6 +13,7 @@ use crate::particles::Particle;
 mod dust_fronts;
 mod dust_in_gas;
 mod dust_sine;
+mod dustybox;
 mod sedov;
 mod sod;
 mod sound_wave;
@@ -30,7 +31,15 @@ pub trait Problem: Send {
 }
 
 /// Names of the registered problems.
-pub const NAMES: &[&str] = &["sod", "sound_wave", "sedov", "dust_sine", "dust_fronts", "dust_in_gas"];
+pub const NAMES: &[&str] = &[
+    "sod",
+    "sound_wave",
+    "sedov",
+    "dust_sine",
+    "dust_fronts",
+    "dust_in_gas",
+    "dustybox",
+];
 
 /// Builds the problem the scene names, with its parameters checked.
 pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Problem>, RunError> {
@@ -42,6 +51,7 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "dust_sine" => Box::new(dust_sine::DustSine::new(p, fluids, dom)?),
         "dust_fronts" => Box::new(dust_fronts::DustFronts::new(p, fluids, dom)?),
         "dust_in_gas" => Box::new(dust_in_gas::DustInGas::new(p, fluids, dom)?),
+        "dustybox" => Box::new(dustybox::DustyBox::new(p, fluids, dom)?),
         other => {
             let hint = match crate::config::nearest(other, NAMES.iter().copied()) {
                 Some(n) => format!("; did you mean '{n}'?"),
