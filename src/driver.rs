@@ -249,6 +249,7 @@ pub struct PartSim {
     list: Vec<Particle>,
     order: Vec<usize>,
     dmom: Vec<[f64; 4]>,
+    vel: [Vec<f64>; 3],
 }
 
 impl PartSim {
@@ -301,6 +302,7 @@ impl PartSim {
             list: Vec::new(),
             order: Vec::new(),
             dmom: Vec::new(),
+            vel: Default::default(),
             needs_gas: par.gas.is_some(),
             par,
             frac: pc.max_cell_fraction,
@@ -398,6 +400,9 @@ impl<'c> Sim<'c> {
                 drift(&self.setup.dom, p, dt);
             }
             self.migrate();
+            if self.step.is_multiple_of(16) {
+                self.sort_particles_by_cell();
+            }
         }
         let order = if self.step.is_multiple_of(2) {
             [0, 1, 2]
@@ -435,6 +440,29 @@ impl<'c> Sim<'c> {
         }
     }
 
+    /// Orders each block's particles by cell, so that the kicks walk the grid in memory
+    /// order. (Only the storage order changes: no result depends on it.)
+    fn sort_particles_by_cell(&mut self) {
+        let dom = &self.setup.dom;
+        let ps = self.parts.as_mut().unwrap();
+        let mut keys = Vec::new();
+        for (li, p) in ps.blocks.iter_mut().enumerate() {
+            let g = &self.blocks[li].geom;
+            keys.clear();
+            keys.extend((0..p.len()).map(|i| {
+                let c = [0, 1, 2].map(|d| {
+                    if dom.active[d] {
+                        ((((p.x[d][i] - dom.lo[d]) / dom.dx[d]).floor() as i64 - g.off[d] as i64).max(0)) as u64
+                    } else {
+                        0
+                    }
+                });
+                c[0] + g.n[0] as u64 * (c[1] + g.n[1] as u64 * c[2])
+            }));
+            p.sort_by_keys(&keys, &mut ps.order);
+        }
+    }
+
     /// Kicks every particle by `h`; with back-reaction also the gas (see
     /// [`crate::particles::backreaction`]).
     fn kick_all(&mut self, h: f64) {
@@ -442,7 +470,7 @@ impl<'c> Sim<'c> {
         let ps = self.parts.as_mut().unwrap();
         if !ps.backreaction {
             for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
-                kick_block(dom, b, p, &ps.par, h);
+                kick_block(dom, b, p, &ps.par, h, &mut ps.vel);
             }
             return;
         }

@@ -29,7 +29,7 @@ impl Kernel {
     }
 
     /// The stencil of a particle at `x` in a dimension starting at `lo` with spacing `dx`.
-    #[inline]
+    #[inline(always)]
     pub fn stencil(self, x: f64, lo: f64, dx: f64) -> Stencil1 {
         let s = (x - lo) / dx - 0.5;
         match self {

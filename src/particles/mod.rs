@@ -123,23 +123,28 @@ impl Particles {
         if self.id.windows(2).all(|w| w[0] < w[1]) {
             return;
         }
+        let keys: Vec<u64> = self.id.clone();
+        self.sort_by_keys(&keys, scratch);
+    }
+
+    /// Reorders the particles by `keys` (one per particle; ties keep no particular order).
+    pub fn sort_by_keys(&mut self, keys: &[u64], scratch: &mut Vec<usize>) {
         scratch.clear();
         scratch.extend(0..self.len());
-        scratch.sort_unstable_by_key(|&i| self.id[i]);
-        let perm = scratch.clone();
+        scratch.sort_unstable_by_key(|&i| (keys[i], self.id[i]));
         fn apply<T: Copy>(v: &mut [T], perm: &[usize]) {
             let old = v.to_vec();
             for (k, &i) in perm.iter().enumerate() {
                 v[k] = old[i];
             }
         }
-        apply(&mut self.id, &perm);
-        apply(&mut self.mass, &perm);
+        apply(&mut self.id, scratch);
+        apply(&mut self.mass, scratch);
         for q in 0..3 {
-            apply(&mut self.x[q], &perm);
-            apply(&mut self.v[q], &perm);
+            apply(&mut self.x[q], scratch);
+            apply(&mut self.v[q], scratch);
         }
-        apply(&mut self.monomers, &perm);
+        apply(&mut self.monomers, scratch);
     }
 }
 

@@ -26,7 +26,31 @@ pub struct KickPar {
     pub gas: Option<Fluid>,
 }
 
-#[inline]
+/// The three components of `vel` interpolated at a particle's stencil (one walk over the
+/// stencil for all three).
+#[inline(always)]
+fn interpolate3(g: &crate::mesh::BlockGeom, st: &[Stencil1; 3], vel: &[Vec<f64>; 3]) -> [f64; 3] {
+    let mut s = [0.0; 3];
+    let (sy, sz) = (g.nt[0], g.nt[0] * g.nt[1]);
+    let base = st[0].first as usize + sy * st[1].first as usize + sz * st[2].first as usize;
+    let (u0, u1, u2) = (&vel[0][..g.len], &vel[1][..g.len], &vel[2][..g.len]);
+    for kz in 0..st[2].n {
+        for ky in 0..st[1].n {
+            let wzy = st[2].w[kz] * st[1].w[ky];
+            let row = base + kz * sz + ky * sy;
+            for kx in 0..st[0].n {
+                let w = wzy * st[0].w[kx];
+                let c = row + kx;
+                s[0] += w * u0[c];
+                s[1] += w * u1[c];
+                s[2] += w * u2[c];
+            }
+        }
+    }
+    s
+}
+
+#[inline(always)]
 fn stencils(dom: &Domain, k: Kernel, x: [f64; 3], off: [usize; 3], ng: [usize; 3]) -> [Stencil1; 3] {
     std::array::from_fn(|d| {
         if dom.active[d] {
@@ -79,26 +103,63 @@ pub fn gas_at(b: &Block, gas: &Fluid, st: &[Stencil1; 3], want_cs: bool) -> (f64
     (rho, u, cs)
 }
 
+/// The gas velocity of every cell of `b` (ghosts included), per component, into `vel`.
+pub fn gas_velocity(b: &Block, gas: &Fluid, vel: &mut [Vec<f64>; 3]) {
+    let len = b.geom.len;
+    let rho = &b.u[(gas.var0 + RHO) * len..(gas.var0 + RHO + 1) * len];
+    for q in 0..3 {
+        let m = &b.u[(gas.var0 + MX + q) * len..(gas.var0 + MX + q + 1) * len];
+        vel[q].resize(len, 0.0);
+        for ((u, &mq), &r) in vel[q].iter_mut().zip(m).zip(rho) {
+            *u = mq / r;
+        }
+    }
+}
+
 /// Kicks every particle of `p` (in block `b`) by `h`: drag toward the interpolated gas
-/// velocity with the exact exponential update, plus the external acceleration.
-pub fn kick_block(dom: &Domain, b: &Block, p: &mut Particles, par: &KickPar, h: f64) {
+/// velocity with the exact exponential update, plus the external acceleration. `vel` is
+/// scratch for the gas velocity field.
+pub fn kick_block(dom: &Domain, b: &Block, p: &mut Particles, par: &KickPar, h: f64, vel: &mut [Vec<f64>; 3]) {
     let (off, ng) = (b.geom.off, b.geom.ng);
-    for i in 0..p.len() {
-        let x = [p.x[0][i], p.x[1][i], p.x[2][i]];
-        let (u, ts) = match (&par.gas, par.law) {
-            (Some(gas), DragLaw::Constant) => {
-                let st = stencils(dom, par.kernel, x, off, ng);
-                (gas_at(b, gas, &st, false).1, par.t_stop)
+    match (&par.gas, par.law) {
+        (Some(gas), DragLaw::Constant) => {
+            // The velocity field once per block, and the kick factors once for all.
+            gas_velocity(b, gas, vel);
+            let g = &b.geom;
+            let ts = par.t_stop;
+            let x = h / ts;
+            let (e, f) = ((-x).exp(), -(-x).exp_m1());
+            for i in 0..p.len() {
+                let st = stencils(dom, par.kernel, [p.x[0][i], p.x[1][i], p.x[2][i]], off, ng);
+                let u3 = interpolate3(g, &st, vel);
+                for q in 0..3 {
+                    let terminal = u3[q] + par.accel[q] * ts;
+                    let v = p.v[q][i];
+                    // The same arithmetic as drag::kick, with its factors computed once.
+                    p.v[q][i] = if x < 1.0 {
+                        v + (terminal - v) * f
+                    } else {
+                        terminal + (v - terminal) * e
+                    };
+                }
             }
-            (Some(gas), DragLaw::Epstein) => {
-                let st = stencils(dom, par.kernel, x, off, ng);
+        }
+        (Some(gas), DragLaw::Epstein) => {
+            for i in 0..p.len() {
+                let st = stencils(dom, par.kernel, [p.x[0][i], p.x[1][i], p.x[2][i]], off, ng);
                 let (rho, u, cs) = gas_at(b, gas, &st, true);
-                (u, epstein(par.grain.0, par.grain.1, rho, cs))
+                let ts = epstein(par.grain.0, par.grain.1, rho, cs);
+                for q in 0..3 {
+                    p.v[q][i] = kick(p.v[q][i], u[q], par.accel[q], ts, h);
+                }
             }
-            _ => ([0.0; 3], f64::INFINITY),
-        };
-        for q in 0..3 {
-            p.v[q][i] = kick(p.v[q][i], u[q], par.accel[q], ts, h);
+        }
+        _ => {
+            for q in 0..3 {
+                for v in p.v[q].iter_mut() {
+                    *v = kick(*v, 0.0, par.accel[q], f64::INFINITY, h);
+                }
+            }
         }
     }
 }
