@@ -2,6 +2,9 @@
 //! of uniform density moving with uniform velocity along +y (2D). Aerodynamic drag makes the
 //! particles lose their random velocities and move with the gas. The particles come from
 //! `[particles.init]` (random positions and velocities); this problem sets the gas.
+//!
+//! A scene with no fluid at all (no `[fluids]` table) is the particles alone, in vacuum: the
+//! problem then sets nothing, and any number of dimensions is accepted.
 
 use serde::Deserialize;
 
@@ -35,13 +38,21 @@ fn half() -> f64 {
 /// Uniform gas moving upward.
 pub struct DustInGas {
     q: Params,
-    gas: Fluid,
+    /// The gas (`None`: a particles-only scene without any fluid).
+    gas: Option<Fluid>,
 }
 
 impl DustInGas {
-    /// Reads `[problem]` and checks for a gas fluid `gas` and a 2D or 3D domain.
+    /// Reads `[problem]` and checks for a gas fluid `gas` and a 2D or 3D domain (neither
+    /// when the scene has no fluid at all: particles only).
     pub fn new(p: &toml::Table, fluids: &Fluids, dom: &Domain) -> Result<Self, RunError> {
         let q: Params = problem_params(p)?;
+        if !(q.rho_gas > 0.0 && q.rho_gas.is_finite() && q.p_gas > 0.0 && q.p_gas.is_finite() && q.v_gas.is_finite()) {
+            return input_err("problem.rho_gas and problem.p_gas must be > 0 and problem.v_gas finite");
+        }
+        if fluids.list.is_empty() {
+            return Ok(DustInGas { q, gas: None });
+        }
         let gas = need_fluid(
             fluids,
             "dust_in_gas",
@@ -52,19 +63,19 @@ impl DustInGas {
         if !dom.active[1] {
             return input_err("problem 'dust_in_gas' needs a y dimension: give domain.n two or three entries");
         }
-        if !(q.rho_gas > 0.0 && q.rho_gas.is_finite() && q.p_gas > 0.0 && q.p_gas.is_finite() && q.v_gas.is_finite()) {
-            return input_err("problem.rho_gas and problem.p_gas must be > 0 and problem.v_gas finite");
-        }
-        Ok(DustInGas { q, gas })
+        Ok(DustInGas { q, gas: Some(gas) })
     }
 }
 
 impl Problem for DustInGas {
     fn init_block(&self, _dom: &Domain, _fluids: &Fluids, b: &mut Block) {
+        let Some(gas) = &self.gas else {
+            return;
+        };
         let mut cells = vec![];
         b.for_interior(|_, _, _, c| cells.push(c));
         for c in cells {
-            set_primitive(b, &self.gas, c, self.q.rho_gas, [0.0, self.q.v_gas, 0.0], self.q.p_gas);
+            set_primitive(b, gas, c, self.q.rho_gas, [0.0, self.q.v_gas, 0.0], self.q.p_gas);
         }
     }
 }
