@@ -16,7 +16,7 @@ use crate::exchange::GhostExchange;
 use crate::fluid::{Block, Fluids, EN, MX, RHO};
 use crate::mesh::{Decomposition, Domain};
 use crate::output::{self, xdmf, OutputMeta};
-use crate::particles::push::{drift, kick_block, owner_block, place, rate, KickPar, Place};
+use crate::particles::push::{drift, kick_block, max_speeds, owner_block, place, step_limit, KickPar, Place};
 use crate::particles::{Particle, Particles, RECORD};
 use crate::problems::{self, Problem};
 use crate::rtvd::freezing;
@@ -567,16 +567,16 @@ impl<'c> Sim<'c> {
         // Particles: the step limit, and finite positions and velocities.
         let mut part_bad = 0.0;
         if let Some(ps) = &self.parts {
-            let mut r = 0.0f64;
+            let mut vmax = [0.0f64; 3];
             let mut ok = true;
             for p in &ps.blocks {
-                let (rp, okp) = rate(&self.setup.dom, p);
-                r = r.max(rp);
+                let (vp, okp) = max_speeds(&self.setup.dom, p);
+                for d in 0..3 {
+                    vmax[d] = vmax[d].max(vp[d]);
+                }
                 ok &= okp;
             }
-            if r > 0.0 {
-                dt = dt.min(ps.frac / r);
-            }
+            dt = dt.min(step_limit(&self.setup.dom, vmax, ps.par.accel, ps.frac));
             if !ok {
                 part_bad = 1.0;
             }

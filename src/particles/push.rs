@@ -181,20 +181,91 @@ pub fn owner_block(dom: &Domain, dec: &Decomposition, x: [f64; 3]) -> usize {
     bidx[0] + dec.nb[0] * (bidx[1] + dec.nb[1] * bidx[2])
 }
 
-/// Largest |v_d| / dx_d over the particles of `p` (the rate of the particle step limit), and
+/// Largest |v_d| per dimension over the particles of `p` (0 along inactive dimensions), and
 /// whether all positions and velocities are finite.
-pub fn rate(dom: &Domain, p: &Particles) -> (f64, bool) {
-    let mut r = 0.0f64;
+pub fn max_speeds(dom: &Domain, p: &Particles) -> ([f64; 3], bool) {
+    let mut vmax = [0.0f64; 3];
     let mut ok = true;
     for d in 0..3 {
-        let idx = 1.0 / dom.dx[d];
+        let mut r = 0.0f64;
         for (x, v) in p.x[d].iter().zip(&p.v[d]) {
             ok &= x.is_finite() && v.is_finite();
-            if dom.active[d] {
-                let a = v.abs() * idx;
-                r = if a > r { a } else { r };
+            let a = v.abs();
+            r = if a > r { a } else { r };
+        }
+        if dom.active[d] {
+            vmax[d] = r;
+        }
+    }
+    (vmax, ok)
+}
+
+/// The particle step limit: the largest step in which no particle moves more than `frac`
+/// of a cell along any active dimension, for particles whose speeds at the start of the
+/// step are at most `vmax` (per dimension) under the constant acceleration `accel`.
+///
+/// A step moves a particle by dt times its velocity after the first half kick, at most
+/// |v| + |a| dt/2 (the drag only pulls toward the gas velocity, which the gas CFL limits).
+/// Along a dimension with a = 0 the limit is frac dx / |v|; with a != 0 it is the root of
+/// |a| dt^2/2 + |v| dt = frac dx, dt = 2 frac dx / (|v| + sqrt(v^2 + 2 |a| frac dx)), finite
+/// also for particles at rest. Infinite when nothing limits the step.
+pub fn step_limit(dom: &Domain, vmax: [f64; 3], accel: [f64; 3], frac: f64) -> f64 {
+    // Rate of the dimensions without acceleration (as frac / max |v|/dx).
+    let mut r = 0.0f64;
+    let mut dt = f64::INFINITY;
+    for d in 0..3 {
+        if !dom.active[d] {
+            continue;
+        }
+        let a = accel[d].abs();
+        if a == 0.0 {
+            r = r.max(vmax[d] * (1.0 / dom.dx[d]));
+        } else {
+            let s = frac * dom.dx[d];
+            let v = vmax[d];
+            dt = dt.min(2.0 * s / (v + (v * v + 2.0 * a * s).sqrt()));
+        }
+    }
+    if r > 0.0 {
+        dt = dt.min(frac / r);
+    }
+    dt
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_domain_1d(n: usize) -> Domain {
+        Domain {
+            ndim: 1,
+            n: [n, 1, 1],
+            lo: [0.0; 3],
+            hi: [1.0; 3],
+            dx: [1.0 / n as f64, 1.0, 1.0],
+            active: [true, false, false],
+            bc: [[Boundary::Periodic; 2]; 3],
+        }
+    }
+
+    #[test]
+    fn step_limit_bounds_the_move() {
+        let dom = unit_domain_1d(16);
+        let dx = dom.dx[0];
+        assert_eq!(step_limit(&dom, [0.0; 3], [0.0; 3], 0.5), f64::INFINITY);
+        assert_eq!(
+            step_limit(&dom, [2.0, 0.0, 0.0], [0.0, 7.0, 0.0], 0.5),
+            0.5 / (2.0 / dx)
+        );
+        for v in [0.0, 0.1, 1.0, 30.0] {
+            for a in [-100.0, -1.0, 1e-3, 5.0] {
+                let dt = step_limit(&dom, [v, 0.0, 0.0], [a, 0.0, 0.0], 0.5);
+                let mv = (v + 0.5 * a.abs() * dt) * dt;
+                assert!(
+                    dt.is_finite() && (mv / (0.5 * dx) - 1.0).abs() < 1e-12,
+                    "v {v} a {a}: {mv}"
+                );
             }
         }
     }
-    (r, ok)
 }
