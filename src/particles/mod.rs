@@ -9,6 +9,8 @@ pub mod drag;
 pub mod init;
 pub mod kernel;
 pub mod push;
+#[cfg(test)]
+mod tests_leapfrog;
 
 use serde::Deserialize;
 
