@@ -112,10 +112,11 @@ fn errors(kernel: Kernel, accel: [f64; 2], steps: usize) -> (f64, f64) {
     }
     let t_end = 1.0;
     let dt = t_end / steps as f64;
+    let mut vel: [Vec<f64>; 3] = Default::default();
     for _ in 0..steps {
-        kick_block(&dom, &b, &mut p, &par, 0.5 * dt);
+        kick_block(&dom, &b, &mut p, &par, 0.5 * dt, &mut vel);
         drift(&dom, &mut p, dt);
-        kick_block(&dom, &b, &mut p, &par, 0.5 * dt);
+        kick_block(&dom, &b, &mut p, &par, 0.5 * dt, &mut vel);
     }
     let (mut ex, mut ev) = (0.0f64, 0.0f64);
     for (k, (x0, v0)) in starts.iter().enumerate() {
