@@ -120,15 +120,6 @@ impl Particles {
         self.monomers.swap_remove(i);
     }
 
-    /// Sorts the particles by id (a canonical order, independent of how they arrived).
-    pub fn sort_by_id(&mut self, scratch: &mut Vec<usize>) {
-        if self.id.windows(2).all(|w| w[0] < w[1]) {
-            return;
-        }
-        let keys: Vec<u64> = self.id.clone();
-        self.sort_by_keys(&keys, scratch);
-    }
-
     /// Reorders the particles by `keys` (one per particle; ties keep no particular order).
     pub fn sort_by_keys(&mut self, keys: &[u64], scratch: &mut Vec<usize>) {
         scratch.clear();
