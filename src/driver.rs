@@ -16,6 +16,8 @@ use crate::exchange::GhostExchange;
 use crate::fluid::{Block, Fluids, EN, MX, RHO};
 use crate::mesh::{Decomposition, Domain};
 use crate::output::{self, xdmf, OutputMeta};
+use crate::particles::backreaction as br;
+use crate::particles::kernel::Stencil1;
 use crate::particles::push::{drift, kick_block, max_speeds, owner_block, place, step_limit, KickPar, Place};
 use crate::particles::{Particle, Particles, RECORD};
 use crate::problems::{self, Problem};
@@ -246,10 +248,14 @@ pub struct PartSim {
     halos: Vec<Vec<Particle>>,
     /// Per local block: dust density deposited by the particles (block layout).
     rho_d: Vec<Vec<f64>>,
-    list: Vec<Particle>,
+    /// Per local block: own particles followed by the halo copies, and their id order.
+    lists: Vec<Vec<Particle>>,
+    orders: Vec<Vec<usize>>,
+    stencils: Vec<Vec<[Stencil1; 3]>>,
     order: Vec<usize>,
     dmom: Vec<[f64; 4]>,
     vel: [Vec<f64>; 3],
+    keys: Vec<u64>,
 }
 
 impl PartSim {
@@ -299,8 +305,11 @@ impl PartSim {
             targets,
             halos: vec![Vec::new(); nl],
             rho_d,
-            list: Vec::new(),
+            lists: vec![Vec::new(); nl],
+            orders: vec![Vec::new(); nl],
+            stencils: vec![Vec::new(); nl],
             order: Vec::new(),
+            keys: Vec::new(),
             dmom: Vec::new(),
             vel: Default::default(),
             needs_gas: par.gas.is_some(),
@@ -445,7 +454,7 @@ impl<'c> Sim<'c> {
     fn sort_particles_by_cell(&mut self) {
         let dom = &self.setup.dom;
         let ps = self.parts.as_mut().unwrap();
-        let mut keys = Vec::new();
+        let keys = &mut ps.keys;
         for (li, p) in ps.blocks.iter_mut().enumerate() {
             let g = &self.blocks[li].geom;
             keys.clear();
@@ -459,7 +468,7 @@ impl<'c> Sim<'c> {
                 });
                 c[0] + g.n[0] as u64 * (c[1] + g.n[1] as u64 * c[2])
             }));
-            p.sort_by_keys(&keys, &mut ps.order);
+            p.sort_by_keys(keys, &mut ps.order);
         }
     }
 
@@ -476,76 +485,80 @@ impl<'c> Sim<'c> {
         }
         self.collect_halos();
         let (dom, comm) = (&self.setup.dom, self.comm);
-        let ps = self.parts.as_mut().unwrap();
-        let kernel = ps.par.kernel;
-        let gas = ps.par.gas.clone().expect("back-reaction needs a gas");
+        let PartSim {
+            par,
+            blocks,
+            halos,
+            rho_d,
+            lists,
+            orders,
+            stencils,
+            dmom,
+            ..
+        } = self.parts.as_mut().unwrap();
+        let gas = par.gas.as_ref().expect("back-reaction needs a gas");
         let vol = dom.cell_volume();
-        // 1. Dust density of the particles, interior cells, in id order; then its ghosts.
-        for li in 0..ps.blocks.len() {
+        // 1. Per block: own particles then halo copies, their stencils and id order (positions
+        // do not change during the kick); the dust density they deposit into the interior
+        // cells, in id order; then its ghosts.
+        for li in 0..blocks.len() {
             let g = &self.blocks[li].geom;
-            ps.list.clear();
-            ps.list.extend((0..ps.blocks[li].len()).map(|i| ps.blocks[li].get(i)));
-            ps.list.extend_from_slice(&ps.halos[li]);
-            crate::particles::backreaction::id_order(&ps.list, &mut ps.order);
-            let rd = &mut ps.rho_d[li];
+            let (list, order, st) = (&mut lists[li], &mut orders[li], &mut stencils[li]);
+            list.clear();
+            list.extend((0..blocks[li].len()).map(|i| blocks[li].get(i)));
+            list.extend_from_slice(&halos[li]);
+            br::id_order(list, order);
+            st.clear();
+            st.extend(list.iter().map(|p| br::local_stencils(dom, par.kernel, p.x, g)));
+            let rd = &mut rho_d[li];
             rd.fill(0.0);
-            for &i in &ps.order {
-                let p = &ps.list[i];
-                let st = crate::particles::backreaction::local_stencils(dom, kernel, p.x, g);
-                crate::particles::backreaction::deposit(g, &st, p.mass / vol, rd);
+            for &i in order.iter() {
+                br::deposit(g, &st[i], list[i].mass / vol, rd);
             }
         }
         for d in 0..3 {
-            self.exch.exchange(comm, d, true, &mut ps.rho_d, 1, &[1.0]);
+            self.exch.exchange(comm, d, true, rho_d, 1, &[1.0]);
         }
         // 2. Kicks of own and halo particles from the same gas state; 3. deposits of what
         // they gained, with the opposite sign, into the gas, in id order.
-        for li in 0..ps.blocks.len() {
+        for li in 0..blocks.len() {
             let b = &mut self.blocks[li];
             let g = b.geom.clone();
-            let nloc = ps.blocks[li].len();
-            ps.list.clear();
-            ps.list.extend((0..nloc).map(|i| ps.blocks[li].get(i)));
-            ps.list.extend_from_slice(&ps.halos[li]);
-            ps.dmom.clear();
-            for (i, p) in ps.list.iter().enumerate() {
-                let st = crate::particles::backreaction::local_stencils(dom, kernel, p.x, &g);
-                let (rho_g, u, cs) = crate::particles::push::gas_at(b, &gas, &st, true);
-                let eps = crate::particles::backreaction::interpolate(&g, &st, &ps.rho_d[li]) / rho_g;
-                let ts = match ps.par.law {
+            let nloc = blocks[li].len();
+            let (list, order, st) = (&lists[li], &orders[li], &stencils[li]);
+            dmom.clear();
+            for (i, p) in list.iter().enumerate() {
+                let (rho_g, u, cs) = crate::particles::push::gas_at(b, gas, &st[i], true);
+                let eps = br::interpolate(&g, &st[i], &rho_d[li]) / rho_g;
+                let ts = match par.law {
                     crate::particles::DragLaw::Epstein => {
-                        crate::particles::drag::epstein(ps.par.grain.0, ps.par.grain.1, rho_g, cs)
+                        crate::particles::drag::epstein(par.grain.0, par.grain.1, rho_g, cs)
                     }
-                    _ => ps.par.t_stop,
+                    _ => par.t_stop,
                 };
-                let mut v1 = [0.0; 3];
-                for q in 0..3 {
-                    v1[q] = crate::particles::backreaction::coupled_kick(p.v[q], u[q], ps.par.accel[q], ts, eps, h);
-                }
+                let v1: [f64; 3] = std::array::from_fn(|q| br::coupled_kick(p.v[q], u[q], par.accel[q], ts, eps, h));
                 let dp = [0, 1, 2].map(|q| p.mass * (v1[q] - p.v[q]));
                 let de = 0.5
                     * p.mass
                     * ((v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2])
                         - (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]));
-                ps.dmom.push([dp[0], dp[1], dp[2], de]);
+                dmom.push([dp[0], dp[1], dp[2], de]);
                 if i < nloc {
                     for q in 0..3 {
-                        ps.blocks[li].v[q][i] = v1[q];
+                        blocks[li].v[q][i] = v1[q];
                     }
                 }
             }
-            crate::particles::backreaction::id_order(&ps.list, &mut ps.order);
             let len = g.len;
-            for &i in &ps.order {
-                let st = crate::particles::backreaction::local_stencils(dom, kernel, ps.list[i].x, &g);
-                let dm = ps.dmom[i];
+            for &i in order {
+                let dm = dmom[i];
                 for q in 0..3 {
                     let arr = &mut b.u[(gas.var0 + MX + q) * len..(gas.var0 + MX + q + 1) * len];
-                    crate::particles::backreaction::deposit(&g, &st, -dm[q] / vol, arr);
+                    br::deposit(&g, &st[i], -dm[q] / vol, arr);
                 }
                 if gas.nvar > EN {
                     let arr = &mut b.u[(gas.var0 + EN) * len..(gas.var0 + EN + 1) * len];
-                    crate::particles::backreaction::deposit(&g, &st, -dm[3] / vol, arr);
+                    br::deposit(&g, &st[i], -dm[3] / vol, arr);
                 }
             }
         }
@@ -685,7 +698,6 @@ impl<'c> Sim<'c> {
                 let (rho, mx, my, mz) = (var(RHO), var(MX), var(MX + 1), var(MX + 2));
                 let en = if fl.nvar > EN { var(EN) } else { rho };
                 let par = ScanPar {
-                    kind: fl.kind,
                     gm1: fl.gamma - 1.0,
                     gamma: fl.gamma,
                     cs_iso: fl.cs_iso,
@@ -948,7 +960,6 @@ impl<'c> Sim<'c> {
 
 /// Constants of the health and CFL scan of one fluid.
 struct ScanPar {
-    kind: FluidKind,
     gm1: f64,
     gamma: f64,
     cs_iso: f64,
@@ -996,7 +1007,6 @@ fn scan_row<const K: u8>(p: &ScanPar, row: [&[f64]; 5]) -> (f64, f64, bool) {
         let good = (d > 0.0) & (pr >= 0.0) & (cr < f64::INFINITY) & (e.abs() < f64::INFINITY) & (vv < f64::INFINITY);
         (cr, vv, good)
     };
-    let _ = p.kind;
     let chunks = n / 8;
     for c in 0..chunks {
         for l in 0..8 {

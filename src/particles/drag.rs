@@ -11,20 +11,48 @@
 //! overshoot, to the last bit. Without drag
 //! (t_s = infinity) the kick is v + a h.
 
+/// The factors of a drag kick of length `h` with stopping time `t_s`: computed once, applied
+/// to any number of velocity components by [`KickFactors::apply`].
+#[derive(Debug, Clone, Copy)]
+pub struct KickFactors {
+    x: f64,
+    /// exp(-h/t_s).
+    e: f64,
+    /// 1 - exp(-h/t_s), as -expm1(-h/t_s).
+    f: f64,
+}
+
+impl KickFactors {
+    /// The factors of a kick of length `h` (`t_s` finite).
+    #[inline]
+    pub fn new(h: f64, t_s: f64) -> KickFactors {
+        let x = h / t_s;
+        KickFactors {
+            x,
+            e: (-x).exp(),
+            f: -(-x).exp_m1(),
+        }
+    }
+
+    /// The velocity after the kick, from `v`, toward the terminal velocity `u + a t_s`.
+    #[inline(always)]
+    pub fn apply(&self, v: f64, terminal: f64) -> f64 {
+        if self.x < 1.0 {
+            v + (terminal - v) * self.f
+        } else {
+            // Written from the terminal velocity, so that it is reached exactly, never passed.
+            terminal + (v - terminal) * self.e
+        }
+    }
+}
+
 /// The velocity after a kick of length `h` (one component).
 #[inline]
 pub fn kick(v: f64, u: f64, a: f64, t_s: f64, h: f64) -> f64 {
     if !t_s.is_finite() {
         return v + a * h;
     }
-    let x = h / t_s;
-    let terminal = u + a * t_s;
-    if x < 1.0 {
-        v + (terminal - v) * (-(-x).exp_m1())
-    } else {
-        // Written from the terminal velocity, so that it is reached exactly, never passed.
-        terminal + (v - terminal) * (-x).exp()
-    }
+    KickFactors::new(h, t_s).apply(v, u + a * t_s)
 }
 
 /// Epstein stopping time t_s = rho_grain a / (rho_gas v_th), v_th = sqrt(8/pi) c_s.

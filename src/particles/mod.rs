@@ -120,7 +120,7 @@ impl Particles {
         self.monomers.swap_remove(i);
     }
 
-    /// Reorders the particles by `keys` (one per particle; ties keep no particular order).
+    /// Reorders the particles by `keys` (one per particle; ties by id).
     pub fn sort_by_keys(&mut self, keys: &[u64], scratch: &mut Vec<usize>) {
         scratch.clear();
         scratch.extend(0..self.len());

@@ -2,7 +2,7 @@
 //! kick, the drift, and the placement of a particle after its drift (domain boundaries and
 //! the block that owns it).
 
-use super::drag::{epstein, kick};
+use super::drag::{epstein, kick, KickFactors};
 use super::kernel::{Stencil1, FLAT};
 use super::{DragLaw, Kernel, Particles};
 use crate::config::FluidKind;
@@ -127,20 +127,12 @@ pub fn kick_block(dom: &Domain, b: &Block, p: &mut Particles, par: &KickPar, h: 
             gas_velocity(b, gas, vel);
             let g = &b.geom;
             let ts = par.t_stop;
-            let x = h / ts;
-            let (e, f) = ((-x).exp(), -(-x).exp_m1());
+            let fac = KickFactors::new(h, ts);
             for i in 0..p.len() {
                 let st = stencils(dom, par.kernel, [p.x[0][i], p.x[1][i], p.x[2][i]], off, ng);
                 let u3 = interpolate3(g, &st, vel);
                 for q in 0..3 {
-                    let terminal = u3[q] + par.accel[q] * ts;
-                    let v = p.v[q][i];
-                    // The same arithmetic as drag::kick, with its factors computed once.
-                    p.v[q][i] = if x < 1.0 {
-                        v + (terminal - v) * f
-                    } else {
-                        terminal + (v - terminal) * e
-                    };
+                    p.v[q][i] = fac.apply(p.v[q][i], u3[q] + par.accel[q] * ts);
                 }
             }
         }
