@@ -27,6 +27,9 @@ use crate::problems::{self, Problem};
 use crate::rtvd::freezing;
 use crate::sweep::{mhd_floors, sweep_block, FloorCount, SweepWork};
 
+mod checkpoint;
+pub use checkpoint::FORMAT as CHECKPOINT_FORMAT;
+
 /// The sticking radius of a scene in length units (default: the smallest cell width).
 pub fn sticking_radius(dom: &Domain, pc: &crate::config::ParticlesCfg) -> f64 {
     let dx_min = (0..3)
@@ -41,6 +44,9 @@ pub fn sticking_radius(dom: &Domain, pc: &crate::config::ParticlesCfg) -> f64 {
 pub struct RunOptions {
     /// Rank 0 prints only warnings, errors and the final summary.
     pub quiet: bool,
+    /// When the process started (the wall-clock limit counts from there; None: when the
+    /// run starts).
+    pub started: Option<Instant>,
 }
 
 /// Everything a scene resolves to before anything runs (also what `--check` prints).
@@ -201,8 +207,17 @@ pub struct Summary {
     pub momentum_abs_change: f64,
     /// (E_end - E_0) / E_0, total energy of the adiabatic fluids (0 if none).
     pub energy_rel_change: f64,
-    /// Why the run stopped: "t_end" or "max_steps".
+    /// Why the run stopped: "t_end", "max_steps", or, with a checkpoint to continue from,
+    /// "SIGTERM", "SIGUSR1", "wall_limit", "stop_file".
     pub stop: String,
+    /// Steps redone with a smaller dt (over the whole run).
+    pub retries: u64,
+    /// The last checkpoint written by this run (absent: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub checkpoint: Option<String>,
+    /// The step this run continued from (absent: it started from the initial condition).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restarted_at_step: Option<u64>,
     /// Number of output files written.
     pub outputs: u64,
     /// Floors applied, per fluid: [density, pressure].
@@ -217,6 +232,14 @@ pub struct Summary {
     pub sweep_s: [f64; 3],
     /// Cell updates per wall second of the steps alone (outputs excluded).
     pub cell_updates_per_s_steps: f64,
+}
+
+impl Summary {
+    /// Whether the run was stopped before its end by a signal, the wall limit or a `stop`
+    /// command (with a checkpoint to continue from).
+    pub fn stopped_early(&self) -> bool {
+        !matches!(self.stop.as_str(), "t_end" | "max_steps")
+    }
 }
 
 /// What the collisions did over a run.
@@ -270,6 +293,100 @@ pub struct Sim<'c> {
     pub io_s: f64,
     out_dir: PathBuf,
     base: String,
+    /// The run's counters (what a checkpoint keeps besides the fields and particles).
+    pub run: RunState,
+}
+
+/// The counters of a run that a checkpoint keeps, so that a continued run numbers and times
+/// its outputs and checkpoints as the uninterrupted run would.
+#[derive(Debug, Clone, Default)]
+pub struct RunState {
+    /// k of the next output time k · output.dt.
+    pub next_out_k: u64,
+    /// Step of the last output.
+    pub last_output_step: u64,
+    /// k of the next checkpoint time k · output.checkpoint_dt.
+    pub next_ck_k: u64,
+    /// Checkpoints written so far (the number of the next).
+    pub checkpoints: u64,
+    /// Steps redone with a smaller dt.
+    pub retries: u64,
+    /// Total mass, momentum and energy at the start of the whole run.
+    pub total0: [f64; 5],
+    /// dt of the last step (0 before the first).
+    pub dt_last: f64,
+    /// Whether the state came from a checkpoint.
+    pub restarted: bool,
+    /// Step of the last checkpoint this run wrote (not kept in checkpoints).
+    pub checkpoints_step: Option<u64>,
+}
+
+/// The state before a step, kept so that a step that failed can be redone with a smaller dt.
+#[derive(Default)]
+struct Snapshot {
+    u: Vec<Vec<f64>>,
+    parts: Vec<Particles>,
+    counters: (u64, u64, u64, u64),
+    t: f64,
+    step: u64,
+    run: RunState,
+    floors: Vec<FloorCount>,
+    vmax: Vec<f64>,
+}
+
+impl Snapshot {
+    /// Copies the state of `sim` (reusing the buffers of the previous copy).
+    fn save(&mut self, sim: &Sim) {
+        self.u.resize_with(sim.blocks.len(), Vec::new);
+        for (a, b) in self.u.iter_mut().zip(&sim.blocks) {
+            a.clone_from(&b.u);
+        }
+        if let Some(ps) = &sim.parts {
+            self.parts.resize_with(ps.blocks.len(), Particles::default);
+            for (a, b) in self.parts.iter_mut().zip(&ps.blocks) {
+                copy_particles(a, b);
+            }
+            self.counters = (ps.lost, ps.pushes, ps.merges, ps.stick_rounds);
+        }
+        self.t = sim.t;
+        self.step = sim.step;
+        self.run.clone_from(&sim.run);
+        self.floors.clone_from(&sim.floors);
+        self.vmax.clone_from(&sim.vmax);
+    }
+
+    /// Puts the copied state back into `sim`.
+    fn restore(&self, sim: &mut Sim) {
+        for (a, b) in self.u.iter().zip(sim.blocks.iter_mut()) {
+            b.u.copy_from_slice(a);
+        }
+        if let Some(ps) = sim.parts.as_mut() {
+            for (a, b) in self.parts.iter().zip(ps.blocks.iter_mut()) {
+                copy_particles(b, a);
+            }
+            (ps.lost, ps.pushes, ps.merges, ps.stick_rounds) = self.counters;
+            ps.stray = 0;
+        }
+        sim.t = self.t;
+        sim.step = self.step;
+        sim.run.clone_from(&self.run);
+        sim.floors.clone_from(&self.floors);
+        sim.vmax.clone_from(&self.vmax);
+    }
+}
+
+/// Copies the particles of `src` into `dst` (buffers reused); what `dst` knew of its kicks is
+/// forgotten.
+fn copy_particles(dst: &mut Particles, src: &Particles) {
+    dst.id.clone_from(&src.id);
+    dst.mass.clone_from(&src.mass);
+    for q in 0..3 {
+        dst.x[q].clone_from(&src.x[q]);
+        dst.v[q].clone_from(&src.v[q]);
+    }
+    dst.monomers.clone_from(&src.monomers);
+    dst.rg.clone_from(&src.rg);
+    dst.invalidate();
 }
 
 /// The particle state of this rank and what moving it needs.
@@ -418,6 +535,18 @@ enum StickMode {
     Radius(Sticking),
 }
 
+/// What the ranks agreed on after a step.
+struct Agreed {
+    /// The next step's dt (fluids and particles).
+    dt: f64,
+    /// The fluids' CFL step alone.
+    dt_fluid: f64,
+    /// The failure message, if the state is not physical.
+    fail: Option<String>,
+    /// The control requests of all ranks (max).
+    req: crate::control::Request,
+}
+
 /// A cell that failed the health check.
 struct Failure {
     block: usize,
@@ -473,6 +602,7 @@ impl<'c> Sim<'c> {
             io_s: 0.0,
             out_dir,
             base,
+            run: RunState::default(),
         }
     }
 
@@ -1089,9 +1219,11 @@ impl<'c> Sim<'c> {
         found.unwrap_or(([b.geom.ng[0], b.geom.ng[1], b.geom.ng[2]], "an unphysical state".into()))
     }
 
-    /// The agreed time step and, if any rank found an unphysical cell, the failure message.
-    fn agree(&mut self) -> (f64, Option<String>) {
-        let (mut dt, vmax, fail) = self.scan();
+    /// The agreed time step, the fluids' own CFL step, the control requests of all ranks
+    /// and, if any rank found an unphysical cell, the failure message.
+    fn agree(&mut self, req: crate::control::Request) -> Agreed {
+        let (dt_fluid, vmax, fail) = self.scan();
+        let mut dt = dt_fluid;
         // Particles: the step limit, and finite positions and velocities.
         let mut part_bad = 0.0;
         if let Some(ps) = &self.parts {
@@ -1113,40 +1245,41 @@ impl<'c> Sim<'c> {
             }
         }
         let nb = self.setup.dec.blocks.len() as f64;
+        let inv = |x: f64| if x.is_finite() { 1.0 / x } else { 0.0 };
         let mut local = vec![
-            if dt.is_finite() { 1.0 / dt } else { 0.0 },
+            inv(dt),
             fail.as_ref().map(|f| nb - f.block as f64).unwrap_or(0.0),
             part_bad,
+            inv(dt_fluid),
         ];
+        local.extend_from_slice(&req.words());
+        let nfix = local.len();
         local.extend_from_slice(&vmax);
         let mut global = vec![0.0f64; local.len()];
         self.comm
             .all_reduce_into(&local[..], &mut global[..], SystemOperation::max());
-        for (a, b) in self.vmax.iter_mut().zip(&global[3..]) {
+        for (a, b) in self.vmax.iter_mut().zip(&global[nfix..]) {
             *a = a.max(*b);
         }
-        let dt = if global[0] > 0.0 {
-            1.0 / global[0]
-        } else {
-            f64::INFINITY
+        let from_inv = |x: f64| if x > 0.0 { 1.0 / x } else { f64::INFINITY };
+        let mut out = Agreed {
+            dt: from_inv(global[0]),
+            dt_fluid: from_inv(global[3]),
+            fail: None,
+            req: crate::control::Request::from_words(&global[4..nfix]),
         };
         if global[1] == 0.0 {
             let (step, t) = (self.step, self.t);
-            return match global[2] {
-                0.0 => (dt, None),
-                1.0 => (
-                    dt,
-                    Some(format!(
-                        "numerical failure after step {step}: a particle has a NaN or infinite position or velocity (t = {t:e})"
-                    )),
-                ),
-                _ => (
-                    dt,
-                    Some(format!(
-                        "numerical failure after step {step}: a particle moved farther than a neighbouring block in one step (t = {t:e})"
-                    )),
-                ),
+            out.fail = match global[2] {
+                0.0 => None,
+                1.0 => Some(format!(
+                    "numerical failure after step {step}: a particle has a NaN or infinite position or velocity (t = {t:e})"
+                )),
+                _ => Some(format!(
+                    "numerical failure after step {step}: a particle moved farther than a neighbouring block in one step (t = {t:e})"
+                )),
             };
+            return out;
         }
         let block = (nb - global[1]) as usize;
         let owner = self.setup.dec.owner[block] as i32;
@@ -1169,7 +1302,8 @@ impl<'c> Sim<'c> {
         }
         self.comm.process_at_rank(owner).broadcast_into(&mut msg[..]);
         let end = msg.iter().position(|&c| c == 0).unwrap_or(msg.len());
-        (dt, Some(String::from_utf8_lossy(&msg[..end]).into_owned()))
+        out.fail = Some(String::from_utf8_lossy(&msg[..end]).into_owned());
+        out
     }
 
     /// Total mass, momentum and energy of all fluids (over all ranks).
@@ -1247,17 +1381,19 @@ impl<'c> Sim<'c> {
             file: name,
             time: self.t,
         });
-        if self.rank == 0 {
-            let idx = self.out_dir.join(format!("{}.xdmf", self.base));
+        let idx = self.out_dir.join(format!("{}.xdmf", self.base));
+        let res = if self.rank == 0 {
             xdmf::write_index(
                 &idx,
                 &self.setup.dom,
                 &output::field_names(&self.setup.fluids),
                 &self.outputs,
             )
-            .map_err(|e| RunError::Other(format!("writing '{}': {e}", idx.display())))?;
-        }
-        Ok(())
+            .map_err(|e| format!("writing '{}': {e}", idx.display()))
+        } else {
+            Ok(())
+        };
+        output::rank0_result(self.comm, res).map_err(RunError::Other)
     }
 
     /// Writes the state that failed the health check beside the outputs.
@@ -1440,21 +1576,44 @@ pub fn prepare_output_dir(comm: &SimpleCommunicator, dir: &Path) -> Result<(), R
 /// Runs a scene to its end on `comm`, writing outputs and the summary into `out_dir`, which
 /// [`prepare_output_dir`] must have made ready.
 pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &RunOptions) -> Result<Summary, RunError> {
+    run_sim(Sim::new(comm, setup, out_dir), opts)
+}
+
+/// Runs `sim` from its state (the initial condition, or a checkpoint loaded with
+/// [`Sim::load_checkpoint`]) to the end of the scene, or until a signal, the wall-clock
+/// limit or a `stop` command ends it with a checkpoint.
+pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
+    let comm = sim.comm;
     let rank = comm.rank();
     let talk = rank == 0 && !opts.quiet;
-    let mut sim = Sim::new(comm, setup, out_dir.clone());
     sim.fill_all_ghosts();
     let t_end = sim.setup.cfg.time.t_end;
     let max_steps = sim.setup.cfg.time.max_steps;
     let out_dt = sim.setup.cfg.output.dt;
     let out_every = sim.setup.cfg.output.every;
+    let ck_dt = sim.setup.cfg.output.checkpoint_dt;
+    let cfl = sim.setup.cfg.time.cfl;
+    let cfl_max = sim.setup.cfg.time.cfl_max;
+    let max_retries = sim.setup.cfg.time.max_retries;
     let ncells = sim.setup.dom.ncells();
-    let total0 = sim.totals();
+    let restarted = sim.run.restarted;
+    if !restarted {
+        sim.run.total0 = sim.totals();
+        sim.run.next_out_k = 1;
+        sim.run.next_ck_k = 1;
+    }
+    let total0 = sim.run.total0;
+    let control = crate::control::Control::new(
+        opts.started.unwrap_or_else(Instant::now),
+        sim.setup.cfg.time.wall_limit.map(|w| w.0),
+        (rank == 0).then(|| sim.out_dir.join("msg")),
+    );
 
     let start = Instant::now();
-    sim.output()?;
-    let mut last_output_step = 0u64;
-    let mut next_out_k = 1u64;
+    let start_step = sim.step;
+    if !restarted {
+        sim.output()?;
+    }
     let bar = if talk && std::io::stdout().is_terminal() {
         let pb = indicatif::ProgressBar::new(1000);
         pb.set_style(
@@ -1466,70 +1625,178 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
         None
     };
     let mut last_print = Instant::now();
-    let mut stop = "t_end";
+    let mut stop = "t_end".to_string();
+    let mut stopped_early = false;
+    let mut last_checkpoint: Option<PathBuf> = None;
+    let mut snapshot = (max_retries > 0).then(Snapshot::default);
+    // The state after a step is checked before anything uses it; `unchecked` says the state
+    // is the result of a step not yet accepted, `tries` how often that step was redone.
+    let mut unchecked = false;
+    let mut tries = 0u32;
+    let mut forced_dt: Option<f64> = None;
+    let mut pending_output = false;
+    // Wall seconds of the last step and of the last write (the margin of the wall limit).
+    let mut step_wall = 0.0f64;
+    let mut write_wall = sim.io_s;
+    // Fault injection for the tests of the failure handling: PIERNIK_MPI_FAULT=panic:R:S
+    // makes rank R panic before step S.
+    let fault: Option<(i32, u64)> = std::env::var("PIERNIK_MPI_FAULT").ok().and_then(|v| {
+        let mut it = v.strip_prefix("panic:")?.split(':');
+        Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))
+    });
     loop {
-        let (dt_cfl, fail) = sim.agree();
-        if let Some(msg) = fail {
-            if let Some(pb) = &bar {
-                pb.abandon();
-            }
-            let dump = sim.failure_dump();
-            let where_ = match dump {
-                Ok(p) => format!("; the failed state is in '{}'", p.display()),
-                Err(e) => format!("; writing the failed state also failed: {e}"),
+        if fault == Some((rank, sim.step)) {
+            panic!("PIERNIK_MPI_FAULT: rank {rank} stops at step {} as asked", sim.step);
+        }
+        let a = sim.agree(control.local(2.0 * step_wall + 2.0 * write_wall));
+        if unchecked || a.fail.is_some() {
+            // The Courant number the step reached, measured on its end state.
+            let courant = sim.run.dt_last * cfl / a.dt_fluid;
+            let reason = match (&a.fail, unchecked && courant > cfl_max * (1.0 + 1e-12)) {
+                (Some(msg), _) => Some((msg.clone(), 0.5 * sim.run.dt_last)),
+                (None, true) => Some((
+                    format!(
+                        "step {} reached Courant number {courant:.4} > time.cfl_max = {cfl_max} (t = {:e})",
+                        sim.step, sim.t
+                    ),
+                    0.9 * sim.run.dt_last * cfl / courant,
+                )),
+                (None, false) => None,
             };
-            return Err(RunError::Numerical(format!("{msg}{where_}")));
-        }
-        if sim.t >= t_end {
-            break;
-        }
-        if sim.step >= max_steps {
-            stop = "max_steps";
-            if rank == 0 {
-                log::warn!(
-                    "stopped by time.max_steps = {max_steps} at t = {:e} (t_end = {t_end})",
-                    sim.t
-                );
+            if let Some((msg, dt_new)) = reason {
+                if let Some(snap) = snapshot.as_ref().filter(|_| unchecked && tries < max_retries) {
+                    tries += 1;
+                    snap.restore(&mut sim);
+                    // What the failed step made due is due again only if the redone one is.
+                    pending_output = false;
+                    sim.run.retries += 1;
+                    if rank == 0 {
+                        log::warn!(
+                            "{msg}; step redone with dt = {dt_new:.4e} (retry {tries} of time.max_retries = {max_retries})"
+                        );
+                    }
+                    forced_dt = Some(dt_new);
+                    unchecked = false;
+                } else if a.fail.is_some() || max_retries > 0 {
+                    if let Some(pb) = &bar {
+                        pb.abandon();
+                    }
+                    let dump = sim.failure_dump();
+                    let where_ = match dump {
+                        Ok(p) => format!("; the failed state is in '{}'", p.display()),
+                        Err(e) => format!("; writing the failed state also failed: {e}"),
+                    };
+                    let redone = if tries > 0 {
+                        format!(" (after redoing the step {tries} times with smaller dt)")
+                    } else {
+                        String::new()
+                    };
+                    let msg = if a.fail.is_some() {
+                        msg
+                    } else {
+                        format!("numerical failure: {msg}")
+                    };
+                    return Err(RunError::Numerical(format!("{msg}{redone}{where_}")));
+                }
             }
-            break;
+        }
+        if unchecked {
+            // The step is accepted: what follows it.
+            tries = 0;
+            if pending_output && sim.t < t_end {
+                let t0 = Instant::now();
+                sim.output()?;
+                write_wall = t0.elapsed().as_secs_f64();
+                sim.run.last_output_step = sim.step;
+            }
+            pending_output = false;
+            if let Some(c) = ck_dt {
+                if sim.t >= sim.run.next_ck_k as f64 * c && sim.t < t_end {
+                    // The cadence moves on first: the checkpoint holds the counters as the
+                    // run continues from it.
+                    sim.run.next_ck_k = (sim.t / c).floor() as u64 + 1;
+                    let t0 = Instant::now();
+                    last_checkpoint = Some(sim.write_checkpoint()?);
+                    write_wall = t0.elapsed().as_secs_f64();
+                }
+            }
+        }
+        if forced_dt.is_none() {
+            // Requests of the message file and signals (acted on accepted states only).
+            if a.req.hdf > 0.0 && sim.run.last_output_step != sim.step {
+                sim.output()?;
+                sim.run.last_output_step = sim.step;
+            }
+            let stop_req = crate::control::StopReason::from_code(a.req.stop);
+            if (a.req.dump > 0.0 || stop_req.is_some()) && sim.run.checkpoints_step != Some(sim.step) {
+                let t0 = Instant::now();
+                let p = sim.write_checkpoint()?;
+                write_wall = t0.elapsed().as_secs_f64();
+                if talk {
+                    println!(
+                        "checkpoint '{}' written at step {} (t = {:e})",
+                        p.display(),
+                        sim.step,
+                        sim.t
+                    );
+                }
+                last_checkpoint = Some(p);
+            }
+            if let Some(r) = stop_req {
+                stop = r.name().to_string();
+                stopped_early = true;
+                break;
+            }
+            if sim.t >= t_end {
+                break;
+            }
+            if sim.step >= max_steps {
+                stop = "max_steps".into();
+                if rank == 0 {
+                    log::warn!(
+                        "stopped by time.max_steps = {max_steps} at t = {:e} (t_end = {t_end})",
+                        sim.t
+                    );
+                }
+                break;
+            }
         }
         // The step lands exactly on the next output time or on t_end.
         let mut target = t_end;
         if let Some(odt) = out_dt {
-            target = target.min(next_out_k as f64 * odt);
+            target = target.min(sim.run.next_out_k as f64 * odt);
         }
-        let mut dt = dt_cfl;
+        let mut dt = forced_dt.take().unwrap_or(a.dt);
         let mut land = false;
         if sim.t + dt >= target {
             dt = target - sim.t;
             land = true;
         }
+        if let Some(snap) = snapshot.as_mut() {
+            snap.save(&sim);
+        }
+        let t_step = Instant::now();
         sim.advance(dt);
+        step_wall = t_step.elapsed().as_secs_f64();
+        sim.run.dt_last = dt;
         sim.t = if land { target } else { sim.t + dt };
         sim.step += 1;
-        let mut due = false;
+        unchecked = true;
         if let Some(odt) = out_dt {
-            if land && sim.t == (next_out_k as f64 * odt).min(t_end) && next_out_k as f64 * odt <= t_end {
-                due = true;
-                next_out_k += 1;
+            let k = sim.run.next_out_k;
+            if land && sim.t == (k as f64 * odt).min(t_end) && k as f64 * odt <= t_end {
+                pending_output = true;
+                sim.run.next_out_k += 1;
             }
         }
         if let Some(e) = out_every {
             if sim.step.is_multiple_of(e) {
-                due = true;
-            }
-        }
-        if due && sim.t < t_end {
-            // The health check runs before any output of the new state.
-            let (_, fail) = sim.agree();
-            if fail.is_none() {
-                sim.output()?;
-                last_output_step = sim.step;
+                pending_output = true;
             }
         }
         if talk {
             let el = start.elapsed().as_secs_f64();
-            let rate = ncells as f64 * sim.step as f64 / el.max(1e-9);
+            let rate = ncells as f64 * (sim.step - start_step) as f64 / el.max(1e-9);
             if let Some(pb) = &bar {
                 pb.set_position(((sim.t / t_end) * 1000.0) as u64);
                 pb.set_message(format!(
@@ -1554,10 +1821,18 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
     if let Some(pb) = &bar {
         pb.finish_and_clear();
     }
-    if last_output_step != sim.step {
-        sim.output()?;
+    if !stopped_early {
+        if sim.run.last_output_step != sim.step {
+            sim.output()?;
+            sim.run.last_output_step = sim.step;
+        }
+        if ck_dt.is_some() && sim.run.checkpoints_step != Some(sim.step) {
+            // The end state too, so that the run can be continued beyond t_end.
+            last_checkpoint = Some(sim.write_checkpoint()?);
+        }
     }
     let wall = start.elapsed().as_secs_f64();
+    let steps_run = sim.step - start_step;
     let total1 = sim.totals();
     let dp =
         ((total1[1] - total0[1]).powi(2) + (total1[2] - total0[2]).powi(2) + (total1[3] - total0[3]).powi(2)).sqrt();
@@ -1579,7 +1854,7 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
         t: sim.t,
         wall_s: wall,
         cell_updates_per_s: if wall > 0.0 {
-            ncells as f64 * sim.step as f64 / wall
+            ncells as f64 * steps_run as f64 / wall
         } else {
             0.0
         },
@@ -1635,7 +1910,10 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
         } else {
             0.0
         },
-        stop: stop.into(),
+        stop,
+        retries: sim.run.retries,
+        checkpoint: last_checkpoint.map(|p| p.display().to_string()),
+        restarted_at_step: restarted.then_some(start_step),
         outputs: sim.outputs.len() as u64,
         floors: floor_totals(comm, &sim),
         max_velocity: sim
@@ -1650,13 +1928,13 @@ pub fn run(comm: &SimpleCommunicator, setup: Setup, out_dir: PathBuf, opts: &Run
         io_s: sim.io_s,
         sweep_s: sim.sweep_s,
         cell_updates_per_s_steps: if wall > sim.io_s {
-            ncells as f64 * sim.step as f64 / (wall - sim.io_s)
+            ncells as f64 * steps_run as f64 / (wall - sim.io_s)
         } else {
             0.0
         },
     };
     if rank == 0 {
-        let path = out_dir.join("summary.json");
+        let path = sim.out_dir.join("summary.json");
         let tmp = output::temp_path(&path);
         let text = serde_json::to_string_pretty(&summary).unwrap();
         std::fs::write(&tmp, text + "\n")

@@ -8,7 +8,7 @@ use clap::Parser;
 use mpi::traits::*;
 
 use piernik_mpi::config::{read_tree, Config};
-use piernik_mpi::driver::{run, RunOptions, Setup};
+use piernik_mpi::driver::{run_sim, RunOptions, Setup, Sim};
 use piernik_mpi::error::RunError;
 
 /// MPI-parallel Relaxing-TVD grid code for astrophysical gas and dust.
@@ -36,12 +36,26 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
+    let started = std::time::Instant::now();
     let Some(universe) = mpi::initialize() else {
         eprintln!("error: MPI could not be initialised");
         return ExitCode::from(1);
     };
     let world = universe.world();
     let rank = world.rank();
+    if world.size() > 1 {
+        // A rank that panics takes the whole job down at once (the others would wait for
+        // it in their next collective call forever).
+        let default_hook = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            default_hook(info);
+            eprintln!("error: rank {rank} failed (internal error above); aborting all ranks");
+            // SAFETY: MPI is initialised; MPI_Abort does not return.
+            unsafe {
+                mpi::ffi::MPI_Abort(mpi::ffi::RSMPI_COMM_WORLD, 1);
+            }
+        }));
+    }
     let code = {
         let cli = match Cli::try_parse() {
             Ok(c) => c,
@@ -59,7 +73,7 @@ fn main() -> ExitCode {
             .format_timestamp(None)
             .format_target(false)
             .init();
-        match main_rank(&world, cli) {
+        match main_rank(&world, cli, started) {
             Ok(()) => 0u8,
             Err(e) => {
                 if rank == 0 {
@@ -74,7 +88,7 @@ fn main() -> ExitCode {
     ExitCode::from(code)
 }
 
-fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), RunError> {
+fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::time::Instant) -> Result<(), RunError> {
     let rank = world.rank();
     let nranks = world.size() as usize;
     let mut tree = read_tree(&cli.problem, &cli.set)?;
@@ -83,12 +97,6 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
             &mut tree,
             &format!("output.dir={}", toml::Value::String(dir.display().to_string())),
         )?;
-    }
-    if let Some(file) = &cli.restart {
-        return Err(RunError::Input(format!(
-            "--restart {}: restart files are not available in this version of piernik-mpi; start the run from the problem file (without --restart)",
-            file.display()
-        )));
     }
     let cfg = Config::from_tree(tree)?;
     let base_dir = cli.problem.parent().map(|p| p.to_path_buf()).unwrap_or_default();
@@ -101,19 +109,52 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
         return Ok(());
     }
     let out_dir = setup.cfg.output.dir.clone();
-    piernik_mpi::driver::prepare_output_dir(world, &out_dir)?;
     let quiet = cli.quiet;
+    let (name, nblocks) = (setup.cfg.problem.name.clone(), setup.dec.blocks.len());
+    let mut sim = Sim::new(world, setup, out_dir.clone());
+    if let Some(file) = &cli.restart {
+        // Read and checked before anything is written: a bad file leaves no trace.
+        sim.load_checkpoint(file)?;
+    }
+    piernik_mpi::driver::prepare_output_dir(world, &out_dir)?;
     if rank == 0 && !quiet {
+        let from = match &cli.restart {
+            Some(f) => format!(
+                ", continuing from '{}' (step {}, t = {:e})",
+                f.display(),
+                sim.step,
+                sim.t
+            ),
+            None => String::new(),
+        };
         println!(
-            "piernik-mpi {}: {} on {} rank(s), {} blocks, output in '{}'",
+            "piernik-mpi {}: {} on {} rank(s), {} blocks, output in '{}'{from}",
             env!("CARGO_PKG_VERSION"),
-            setup.cfg.problem.name,
+            name,
             nranks,
-            setup.dec.blocks.len(),
+            nblocks,
             out_dir.display()
         );
     }
-    let summary = run(world, setup, out_dir.clone(), &RunOptions { quiet })?;
+    let summary = run_sim(
+        sim,
+        &RunOptions {
+            quiet,
+            started: Some(started),
+        },
+    )?;
+    if let Some(ck) = summary.checkpoint.as_ref().filter(|_| summary.stopped_early()) {
+        if rank == 0 {
+            println!(
+                "stopped by {} at step {} (t = {:e}) with checkpoint '{ck}'; continue with:\n  {}",
+                summary.stop,
+                summary.steps,
+                summary.t,
+                continue_command(nranks, ck)
+            );
+        }
+        return Ok(());
+    }
     if rank == 0 {
         println!(
             "done: {} steps to t = {:.6e} in {:.3} s, {:.3} Mcell-updates/s ({:.3} per rank); mass change {:.2e}; outputs in '{}'",
@@ -127,4 +168,35 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
         );
     }
     Ok(())
+}
+
+/// The command line that continues this run from checkpoint `ck`: the same arguments, with
+/// `--restart ck` instead of any earlier `--restart`.
+fn continue_command(nranks: usize, ck: &str) -> String {
+    let mut args: Vec<String> = Vec::new();
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        if a == "--restart" {
+            it.next();
+        } else if !a.starts_with("--restart=") {
+            args.push(a);
+        }
+    }
+    let quote = |s: &str| {
+        if s.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=,:+".contains(c)) {
+            s.to_string()
+        } else {
+            format!("'{}'", s.replace('\'', "'\\''"))
+        }
+    };
+    let mut line = if nranks > 1 {
+        format!("mpirun -n {nranks} piernik-mpi")
+    } else {
+        "piernik-mpi".to_string()
+    };
+    for a in args.iter().map(String::as_str).chain(["--restart", ck]) {
+        line.push(' ');
+        line.push_str(&quote(a));
+    }
+    line
 }

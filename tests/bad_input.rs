@@ -481,7 +481,7 @@ fn failed_output_folder_leaves_no_parents() {
 }
 
 #[test]
-fn restart_is_not_available() {
+fn restart_from_a_missing_file_is_refused() {
     let c = Case::new(BASE);
     let before = snapshot(c.path());
     let p = c.problem().display().to_string();
@@ -489,10 +489,7 @@ fn restart_is_not_available() {
     expect_rejected(
         "--restart",
         &o,
-        &[
-            "--restart out/sod_0000.res: restart files are not available",
-            "without --restart",
-        ],
+        &["--restart out/sod_0000.res: no such file", "give a checkpoint"],
     );
     assert!(!c.out().exists());
     assert_eq!(snapshot(c.path()), before);
@@ -546,7 +543,7 @@ fn existing_output_folder_is_left_untouched() {
         (
             "--restart into an existing folder",
             vec![p.as_str(), "-q", "--restart", "out/sod_0000.h5"],
-            &["--restart out/sod_0000.h5: restart files are not available"],
+            &["--restart out/sod_0000.h5: not a readable HDF5 file"],
         ),
     ];
     for (what, args, frags) in runs {

@@ -81,7 +81,15 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
         o.status
     );
     // The message, once, on stderr (mpirun adds its own notice about the exit code).
-    let lines: Vec<&str> = stderr.lines().filter(|l| l.contains("numerical failure")).collect();
+    // (Each step redone before giving up is reported as a warning first.)
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("error:") && l.contains("numerical failure"))
+        .collect();
+    assert!(
+        stderr.contains("step redone with dt") && lines.iter().all(|l| l.contains("after redoing the step 4 times")),
+        "{what}: the failed step is redone time.max_retries = 4 times first:\n{stderr}"
+    );
     assert_eq!(
         lines.len(),
         1,

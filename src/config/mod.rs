@@ -35,6 +35,10 @@ pub struct Config {
     pub particles: Option<ParticlesCfg>,
     /// `[mhd]`: the magnetic field (absent: none, nothing allocated).
     pub mhd: Option<MhdCfg>,
+    /// What makes the scene's physics: the problem file's tree without `[time]`,
+    /// `[output]`, `[scheme]` and `domain.blocks` (which a continued run may change). A
+    /// restart file records it, and continuing a run needs the same.
+    pub identity: toml::Table,
 }
 
 /// `[particles]`: dust as particles.
@@ -168,6 +172,78 @@ pub struct TimeCfg {
     /// Step cap: the run stops (with a final output) after this many steps.
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
+    /// Wall-clock limit of the run, `"HH:MM:SS"` (or `"MM:SS"`, or seconds as a number):
+    /// before it is reached the run writes a checkpoint and stops (exit 0).
+    #[serde(default)]
+    pub wall_limit: Option<WallLimit>,
+    /// How many times one step may be redone with a smaller dt (after it made a density or
+    /// pressure non-positive, a value non-finite, or exceeded `cfl_max`) before the run
+    /// stops with a numerical failure. 0 turns the redo off (and the per-step state copy
+    /// it needs).
+    #[serde(default = "default_max_retries")]
+    pub max_retries: u32,
+    /// Largest Courant number a finished step may have reached (measured on its end state):
+    /// beyond it the step is redone with a smaller dt.
+    #[serde(default = "default_cfl_max")]
+    pub cfl_max: f64,
+}
+
+/// `time.wall_limit`, in seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallLimit(pub f64);
+
+impl<'de> Deserialize<'de> for WallLimit {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            S(String),
+            I(i64),
+            F(f64),
+        }
+        let bad = |v: String| {
+            serde::de::Error::custom(format!(
+                "time.wall_limit = {v}: give the wall-clock limit as \"HH:MM:SS\" (e.g. \"23:50:00\") or seconds > 0"
+            ))
+        };
+        match Raw::deserialize(d)? {
+            Raw::I(i) if i > 0 => Ok(WallLimit(i as f64)),
+            Raw::F(f) if f.is_finite() && f > 0.0 => Ok(WallLimit(f)),
+            Raw::I(i) => Err(bad(i.to_string())),
+            Raw::F(f) => Err(bad(f.to_string())),
+            Raw::S(s) => parse_hms(&s).map(WallLimit).ok_or_else(|| bad(format!("{s:?}"))),
+        }
+    }
+}
+
+/// Seconds of `"HH:MM:SS"`, `"MM:SS"` or `"SS"` (minutes and seconds below 60 after the
+/// first field; the last field may have a fraction).
+pub fn parse_hms(s: &str) -> Option<f64> {
+    let parts: Vec<&str> = s.trim().split(':').collect();
+    if parts.is_empty() || parts.len() > 3 || parts.iter().any(|p| p.is_empty()) {
+        return None;
+    }
+    let mut total = 0.0;
+    for (i, p) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        let v: f64 = if last {
+            p.parse().ok().filter(|v: &f64| v.is_finite())?
+        } else {
+            p.parse::<u64>().ok()? as f64
+        };
+        if v < 0.0 || (i > 0 && v >= 60.0) {
+            return None;
+        }
+        total = total * 60.0 + v;
+    }
+    (total > 0.0).then_some(total)
+}
+
+fn default_max_retries() -> u32 {
+    4
+}
+fn default_cfl_max() -> f64 {
+    1.0
 }
 
 fn default_cfl() -> f64 {
@@ -268,7 +344,8 @@ pub struct OutputCfg {
     /// Write every N steps (1 = every step).
     #[serde(default)]
     pub every: Option<u64>,
-    /// Restart-file cadence in simulated time (reserved: restarts are not written yet).
+    /// Restart-file (checkpoint) cadence in simulated time: a checkpoint is written after the
+    /// first step that reaches each multiple (the steps are not shortened for it).
     #[serde(default)]
     pub checkpoint_dt: Option<f64>,
 }
@@ -526,6 +603,13 @@ impl Config {
     /// Builds and validates a scene from its TOML tree. `nranks` is used for the checks that
     /// depend on the number of ranks (more ranks than blocks).
     pub fn from_tree(mut tree: toml::Table) -> Result<Config, RunError> {
+        let mut identity = tree.clone();
+        for k in ["time", "output", "scheme"] {
+            identity.remove(k);
+        }
+        if let Some(toml::Value::Table(d)) = identity.get_mut("domain") {
+            d.remove("blocks");
+        }
         for k in tree.keys() {
             if !TOP_KEYS.contains(&k.as_str()) {
                 let hint = match nearest(k, TOP_KEYS.iter().copied()) {
@@ -585,6 +669,7 @@ impl Config {
             fluids,
             output,
             particles,
+            identity,
         };
         cfg.validate()?;
         Ok(cfg)
@@ -690,6 +775,18 @@ impl Config {
         }
         if t.max_steps < 1 {
             return input_err("time.max_steps = 0: must be >= 1");
+        }
+        if !(t.cfl_max >= t.cfl && t.cfl_max <= 1.0) {
+            return input_err(format!(
+                "time.cfl_max = {}: must be in [time.cfl, 1] = [{}, 1] (the largest Courant number a step may reach)",
+                t.cfl_max, t.cfl
+            ));
+        }
+        if t.max_retries > 30 {
+            return input_err(format!(
+                "time.max_retries = {}: at most 30 (each retry halves dt at least)",
+                t.max_retries
+            ));
         }
         let o = &self.output;
         if let Some(dt) = o.dt {

@@ -129,6 +129,11 @@ pub struct ParFile {
     comm: ManuallyDrop<SimpleCommunicator>,
     /// Raw `H5D_mpio_actual_io_mode_t` of the last transfer on this rank, -1 before any.
     last_io_mode: Cell<c_int>,
+    /// The file's path, and whether it was created (written) by us.
+    path: std::path::PathBuf,
+    created: bool,
+    /// Whether an operation on the file failed on some rank (see [`ParFile::release_space`]).
+    failed: Cell<bool>,
 }
 
 /// Owned raw HDF5 identifier, closed with its close function on drop (under the lock).
@@ -246,6 +251,9 @@ impl ParFile {
                 file: ManuallyDrop::new(file),
                 comm: ManuallyDrop::new(dup),
                 last_io_mode: Cell::new(-1),
+                path: path.to_path_buf(),
+                created: create,
+                failed: Cell::new(false),
             }),
             (Err(e), _) | (Ok(()), Err(e)) => Err(e),
         }
@@ -328,6 +336,7 @@ impl ParFile {
     /// file is complete: one rank may rename it into place right away. Prefer this to
     /// dropping the `ParFile`, which cannot report errors.
     pub fn close(self) -> Result {
+        self.release_space();
         let mut me = ManuallyDrop::new(self);
         // SAFETY: `me` is never used again and never dropped, so each field is taken once.
         let file = unsafe { ManuallyDrop::take(&mut me.file) };
@@ -345,7 +354,26 @@ impl ParFile {
     }
 
     fn agree(&self, local: Result, what: &str) -> Result {
-        agree_on(&self.comm, local, || format!("{what} failed on another rank"))
+        let r = agree_on(&self.comm, local, || format!("{what} failed on another rank"));
+        if r.is_err() {
+            self.failed.set(true);
+        }
+        r
+    }
+
+    /// After a failed write into a file this process created, empties the file first
+    /// (collectively, before the close): a disk that filled up then has room for the metadata
+    /// the close still writes, so the close succeeds and HDF5 holds no broken file open (at
+    /// MPI_Finalize it would crash on it). The file is garbage anyway; the caller removes it.
+    fn release_space(&self) {
+        if self.failed.get() && self.created {
+            if self.comm.rank() == 0 {
+                if let Ok(f) = std::fs::OpenOptions::new().write(true).open(&self.path) {
+                    let _ = f.set_len(0);
+                }
+            }
+            self.comm.barrier();
+        }
     }
 
     /// Creates a contiguous dataset `name` in `group` (collective metadata operation).
@@ -673,6 +701,7 @@ impl Drop for ParFile {
                 // Leak both: closing would call into a finalised MPI.
                 return;
             }
+            self.release_space();
             ManuallyDrop::drop(&mut self.file);
             ManuallyDrop::drop(&mut self.comm);
         }

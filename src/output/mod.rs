@@ -117,8 +117,22 @@ pub fn write_gdf(
     particles: Option<&[Particles]>,
     meta: &OutputMeta,
 ) -> Result<(), RunError> {
+    write_atomic(comm, path, |tmp| {
+        write_gdf_inner(comm, tmp, dom, fluids, blocks, particles, meta)
+    })
+}
+
+/// Runs the collective `write` into the temporary name of `path` and, when it succeeded on
+/// every rank, renames the file into place; on failure anywhere the temporary file is
+/// removed and every rank returns the error (the previous file under `path`, if any, is
+/// left as it was).
+pub fn write_atomic(
+    comm: &SimpleCommunicator,
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), RunError>,
+) -> Result<(), RunError> {
     let tmp = temp_path(path);
-    let res = write_gdf_inner(comm, &tmp, dom, fluids, blocks, particles, meta);
+    let res = write(&tmp);
     // Agree on success before the file is renamed into place.
     let ok_local = res.is_ok() as i32;
     let mut ok = 0i32;
@@ -127,15 +141,98 @@ pub fn write_gdf(
         if comm.rank() == 0 {
             let _ = std::fs::remove_file(&tmp);
         }
-        return Err(res
-            .err()
-            .unwrap_or_else(|| RunError::Other(format!("writing '{}' failed on another rank", path.display()))));
+        let why = storage_note(path);
+        return Err(match res {
+            Err(RunError::Other(m)) => RunError::Other(format!("{m}{why}")),
+            Err(e) => e,
+            Ok(()) => RunError::Other(format!("writing '{}' failed on another rank{why}", path.display())),
+        });
     }
+    let renamed = if comm.rank() == 0 {
+        std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("cannot move '{}' into place: {e}", tmp.display())
+        })
+    } else {
+        Ok(())
+    };
+    rank0_result(comm, renamed).map_err(RunError::Other)
+}
+
+/// What the file system says about the folder of `path` after a failed write: that it is
+/// gone, or how much room is left on it.
+fn storage_note(path: &Path) -> String {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return format!(" (the folder '{}' no longer exists)", dir.display());
+    }
+    let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_encoded_bytes()) else {
+        return String::new();
+    };
+    // SAFETY: `st` is a plain C struct that statvfs fills; `c` is a valid C string.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    if unsafe { libc::statvfs(c.as_ptr(), &mut st) } != 0 {
+        return String::new();
+    }
+    let free = st.f_bavail as f64 * st.f_frsize as f64;
+    let total = st.f_blocks as f64 * st.f_frsize as f64;
+    let full = if free < 0.01 * total || free < 1e6 {
+        ": the disk is full"
+    } else {
+        ""
+    };
+    format!(
+        " ({:.1} MB free of {:.1} MB on the file system of '{}'{full}; the earlier outputs and checkpoints are intact)",
+        free / 1e6,
+        total / 1e6,
+        dir.display()
+    )
+}
+
+/// Rank 0's `res` on every rank (the other ranks' `res` is ignored), so that a step only
+/// rank 0 does (renaming, a small text file) ends the same way everywhere.
+pub fn rank0_result(comm: &SimpleCommunicator, res: Result<(), String>) -> Result<(), String> {
+    let mut msg = [0u8; 1024];
     if comm.rank() == 0 {
-        std::fs::rename(&tmp, path)
-            .map_err(|e| RunError::Other(format!("cannot move '{}' into place: {e}", tmp.display())))?;
+        if let Err(e) = &res {
+            let b = e.as_bytes();
+            let n = b.len().min(msg.len() - 1);
+            msg[..n].copy_from_slice(&b[..n]);
+            if n == 0 {
+                msg[0] = b'?';
+            }
+        }
     }
-    comm.barrier();
+    comm.process_at_rank(0).broadcast_into(&mut msg[..]);
+    if msg[0] == 0 {
+        return Ok(());
+    }
+    let end = msg.iter().position(|&c| c == 0).unwrap_or(msg.len());
+    Err(String::from_utf8_lossy(&msg[..end]).into_owned())
+}
+
+/// Writes the particles of `ps` (this rank's blocks) as the 1-D datasets of `group`, each
+/// rank at the offset given by an exclusive scan of the counts.
+pub(crate) fn write_particles(f: &ParFile, g: &hdf5::Group, ps: &[Particles]) -> hdf5::Result<()> {
+    let cat_u = |get: &dyn Fn(&Particles) -> &Vec<u64>| -> Vec<u64> {
+        ps.iter().flat_map(|p| get(p).iter().copied()).collect()
+    };
+    let cat_f = |get: &dyn Fn(&Particles) -> &Vec<f64>| -> Vec<f64> {
+        ps.iter().flat_map(|p| get(p).iter().copied()).collect()
+    };
+    f.write_concat(g, "id", &cat_u(&|p| &p.id))?;
+    f.write_concat(g, "mass", &cat_f(&|p| &p.mass))?;
+    for (q, ax) in ["x", "y", "z"].iter().enumerate() {
+        f.write_concat(g, ax, &cat_f(&|p| &p.x[q]))?;
+    }
+    for (q, ax) in ["vx", "vy", "vz"].iter().enumerate() {
+        f.write_concat(g, ax, &cat_f(&|p| &p.v[q]))?;
+    }
+    f.write_concat(g, "monomers", &cat_u(&|p| &p.monomers))?;
+    f.write_concat(g, "gyration_radius", &cat_f(&|p| &p.rg))?;
     Ok(())
 }
 
@@ -208,22 +305,7 @@ fn write_gdf_inner(
         // One collective 1-D dataset per quantity; each rank writes its particles (all its
         // blocks) at the offset given by an exclusive scan of the counts.
         let g = f.file().create_group("particles").map_err(ctx)?;
-        let cat_u = |get: &dyn Fn(&Particles) -> &Vec<u64>| -> Vec<u64> {
-            ps.iter().flat_map(|p| get(p).iter().copied()).collect()
-        };
-        let cat_f = |get: &dyn Fn(&Particles) -> &Vec<f64>| -> Vec<f64> {
-            ps.iter().flat_map(|p| get(p).iter().copied()).collect()
-        };
-        f.write_concat(&g, "id", &cat_u(&|p| &p.id)).map_err(ctx)?;
-        f.write_concat(&g, "mass", &cat_f(&|p| &p.mass)).map_err(ctx)?;
-        for (q, ax) in ["x", "y", "z"].iter().enumerate() {
-            f.write_concat(&g, ax, &cat_f(&|p| &p.x[q])).map_err(ctx)?;
-        }
-        for (q, ax) in ["vx", "vy", "vz"].iter().enumerate() {
-            f.write_concat(&g, ax, &cat_f(&|p| &p.v[q])).map_err(ctx)?;
-        }
-        f.write_concat(&g, "monomers", &cat_u(&|p| &p.monomers)).map_err(ctx)?;
-        f.write_concat(&g, "gyration_radius", &cat_f(&|p| &p.rg)).map_err(ctx)?;
+        write_particles(&f, &g, ps).map_err(ctx)?;
     }
 
     let data = f.file().create_group("data").map_err(ctx)?;

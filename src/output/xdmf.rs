@@ -49,10 +49,15 @@ pub fn write_index(path: &Path, dom: &Domain, fields: &[String], entries: &[Entr
     }
     s.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
     let tmp = crate::output::temp_path(path);
-    {
+    let r = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(s.as_bytes())?;
         f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path)
+    r
 }
