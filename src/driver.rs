@@ -309,7 +309,8 @@ pub struct PartSim {
     pub stick_rounds: u64,
     /// Wall seconds in the collision passes (this rank).
     pub stick_s: f64,
-    /// Per local block: dust density deposited by the particles (block layout).
+    /// Per local block: dust density and momentum deposited by the particles (block layout,
+    /// [`br::DUST_VARS`] arrays).
     rho_d: Vec<Vec<f64>>,
     /// Per local block: own particles followed by the halo copies, and their id order.
     lists: Vec<Vec<Particle>>,
@@ -363,7 +364,7 @@ impl PartSim {
             .map(|&b| crate::exchange::particles::halo_targets(dom, &setup.dec, b))
             .collect();
         let rho_d = if pc.backreaction {
-            vec![vec![0.0; setup.dec.blocks[0].len]; nl]
+            vec![vec![0.0; br::DUST_VARS * setup.dec.blocks[0].len]; nl]
         } else {
             Vec::new()
         };
@@ -743,8 +744,8 @@ impl<'c> Sim<'c> {
         let gas = par.gas.as_ref().expect("back-reaction needs a gas");
         let vol = dom.cell_volume();
         // 1. Per block: own particles then halo copies, their stencils and id order (positions
-        // do not change during the kick); the dust density they deposit into the interior
-        // cells, in id order; then its ghosts.
+        // do not change during the kick); the dust density and momentum they deposit into the
+        // interior cells, in id order; then their ghosts.
         for li in 0..blocks.len() {
             let g = &self.blocks[li].geom;
             let (list, order, st) = (&mut lists[li], &mut orders[li], &mut stencils[li]);
@@ -761,11 +762,12 @@ impl<'c> Sim<'c> {
             let rd = &mut rho_d[li];
             rd.fill(0.0);
             for &i in order.iter() {
-                br::deposit(g, &st[i], list[i].mass / vol, rd);
+                br::deposit_dust(g, &st[i], &list[i], vol, rd);
             }
         }
         for d in 0..3 {
-            self.exch.exchange(comm, d, true, rho_d, 1, &[1.0]);
+            self.exch
+                .exchange(comm, d, true, rho_d, br::DUST_VARS, &br::dust_signs(d));
         }
         // 2. Kicks of own and halo particles from the same gas state; 3. deposits of what
         // they gained, with the opposite sign, into the gas, in id order.
@@ -777,20 +779,22 @@ impl<'c> Sim<'c> {
             dmom.clear();
             for (i, p) in list.iter().enumerate() {
                 let (rho_g, u, cs) = crate::particles::push::gas_at(b, gas, par.field, &st[i], true);
-                let eps = br::interpolate(&g, &st[i], &rho_d[li]) / rho_g;
+                let (rd, vbar) = br::dust_at(&g, &st[i], &rho_d[li], p.v);
+                let eps = rd / rho_g;
                 let ts = match par.law {
                     crate::particles::DragLaw::Epstein => {
                         crate::particles::drag::epstein(par.grain.0, par.grain.1, rho_g, cs)
                     }
                     _ => par.t_stop,
                 };
-                let v1: [f64; 3] = std::array::from_fn(|q| br::coupled_kick(p.v[q], u[q], par.accel[q], ts, eps, h));
-                let dp = [0, 1, 2].map(|q| p.mass * (v1[q] - p.v[q]));
-                let de = 0.5
-                    * p.mass
-                    * ((v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2])
-                        - (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]));
-                dmom.push([dp[0], dp[1], dp[2], de]);
+                let v1: [f64; 3] = std::array::from_fn(|q| {
+                    br::coupled_kick_dispersed(p.v[q], vbar[q], u[q], par.accel[q], ts, eps, h)
+                });
+                // What the drag took from the gas: the particle's gain less the external
+                // acceleration's impulse and work.
+                let vm: [f64; 3] =
+                    std::array::from_fn(|q| br::kick_mean_velocity(p.v[q], vbar[q], u[q], par.accel[q], ts, eps, h));
+                dmom.push(br::drag_gain(p, v1, par.accel, h, vm));
                 if i < nloc {
                     for q in 0..3 {
                         blocks[li].v[q][i] = v1[q];

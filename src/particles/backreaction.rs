@@ -34,6 +34,87 @@ pub fn coupled_kick(v: f64, u: f64, a: f64, t_s: f64, eps: f64, h: f64) -> f64 {
     vcm + w / k
 }
 
+/// The velocity of a particle after a back-reacting kick of length `h` (one component) when
+/// the dust around it moves with the mass-weighted mean velocity `vbar` (the dust momentum
+/// and density deposited with the kernel, interpolated at the particle), not all with `v`.
+///
+/// The mean dust velocity and the gas relax as the two-fluid pair of [`coupled_kick`]; the
+/// particle's deviation from the mean, whose drag toward the gas is not shared by the rest of
+/// the dust, decays as exp(-h/t_s) (d(v - vbar)/dt = -(v - vbar)/t_s). For a uniform mixture
+/// of particles with different velocities this is the exact solution of the N + 1 coupled
+/// equations; in the stiff limit every particle takes the centre-of-mass velocity (plus the
+/// terminal drift a t_s/(1 + eps)) in one kick. With all particles at one velocity it is
+/// [`coupled_kick`].
+#[inline]
+pub fn coupled_kick_dispersed(v: f64, vbar: f64, u: f64, a: f64, t_s: f64, eps: f64, h: f64) -> f64 {
+    coupled_kick(vbar, u, a, t_s, eps, h) + (v - vbar) * (-h / t_s).exp()
+}
+
+/// The mean over a kick of length `h` of the velocity of [`coupled_kick_dispersed`] (one
+/// component), (1/h) ∫ v dt: the external acceleration does the work m a <v> h on the
+/// particle.
+#[inline]
+pub fn kick_mean_velocity(v: f64, vbar: f64, u: f64, a: f64, t_s: f64, eps: f64, h: f64) -> f64 {
+    // (1 - exp(-x))/x, the mean of exp(-t/t) over the kick.
+    let g = |x: f64| if x > 0.0 { -(-x).exp_m1() / x } else { 1.0 };
+    let k = 1.0 + eps;
+    let w_inf = a * t_s / k;
+    let w = w_inf + (vbar - u - w_inf) * g(k * h / t_s);
+    let vcm = (u + eps * vbar) / k + 0.5 * eps * a * h / k;
+    vcm + w / k + (v - vbar) * g(h / t_s)
+}
+
+/// The momentum (3 components) and kinetic energy the drag gave particle `p` in a kick of
+/// length `h` to the velocity `v1` under the external acceleration `a`, `vmean` the mean
+/// velocity over the kick ([`kick_mean_velocity`]): the change of the particle's momentum
+/// and kinetic energy less the impulse m a h and the work m a·vmean h of the acceleration.
+/// The gas receives the opposite (without acceleration: exactly the particle's change).
+#[inline]
+pub fn drag_gain(p: &Particle, v1: [f64; 3], a: [f64; 3], h: f64, vmean: [f64; 3]) -> [f64; 4] {
+    let dp = [0, 1, 2].map(|q| p.mass * (v1[q] - p.v[q] - a[q] * h));
+    let de = 0.5
+        * p.mass
+        * ((v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]) - (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]))
+        - p.mass * h * (a[0] * vmean[0] + a[1] * vmean[1] + a[2] * vmean[2]);
+    [dp[0], dp[1], dp[2], de]
+}
+
+/// Number of deposited dust fields of the back-reaction: density and the three momentum
+/// components, each a block-layout array, one after the other.
+pub const DUST_VARS: usize = 4;
+
+/// The reflection signs of the deposited dust fields ([`DUST_VARS`]) across a face normal to
+/// dimension `d`: the normal momentum changes sign.
+pub fn dust_signs(d: usize) -> [f64; DUST_VARS] {
+    let mut s = [1.0; DUST_VARS];
+    s[1 + d] = -1.0;
+    s
+}
+
+/// Deposits the density and momentum of particle `p` (mass / `vol`, mass × velocity / `vol`)
+/// into the interior cells of `g` in `arr` ([`DUST_VARS`] block-layout arrays).
+#[inline]
+pub fn deposit_dust(g: &BlockGeom, st: &[Stencil1; 3], p: &Particle, vol: f64, arr: &mut [f64]) {
+    let len = g.len;
+    deposit(g, st, p.mass / vol, &mut arr[..len]);
+    for q in 0..3 {
+        deposit(g, st, p.mass * p.v[q] / vol, &mut arr[(1 + q) * len..(2 + q) * len]);
+    }
+}
+
+/// The dust density and mass-weighted mean velocity at a particle's stencil, from the
+/// deposited fields `arr` ([`deposit_dust`]); the mean is `v` where no dust is deposited.
+#[inline]
+pub fn dust_at(g: &BlockGeom, st: &[Stencil1; 3], arr: &[f64], v: [f64; 3]) -> (f64, [f64; 3]) {
+    let len = g.len;
+    let rho = interpolate(g, st, &arr[..len]);
+    if !(rho > 0.0) {
+        return (rho.max(0.0), v);
+    }
+    let vbar = std::array::from_fn(|q| interpolate(g, st, &arr[(1 + q) * len..(2 + q) * len]) / rho);
+    (rho, vbar)
+}
+
 /// The stencil of a particle at `x`, in local (ghost-inclusive) cell indices of `g`.
 #[inline]
 pub fn local_stencils(dom: &Domain, k: Kernel, x: [f64; 3], g: &BlockGeom) -> [Stencil1; 3] {
@@ -117,6 +198,27 @@ mod tests {
             let exact = (v - u) * (-(1.0 + eps) * h / ts).exp();
             assert!((w - exact).abs() < 1e-14, "h = {h}: {w} vs {exact}");
         }
+        // Without dispersion it is the kick of the pair; in the stiff limit each particle
+        // takes the centre-of-mass velocity of the mixture whatever its own velocity.
+        assert_eq!(
+            coupled_kick_dispersed(v, v, u, 0.0, ts, eps, 0.3),
+            coupled_kick(v, u, 0.0, ts, eps, 0.3)
+        );
+        let (vbar, h) = (1.0, 1e6 * ts);
+        for vi in [0.0, 1.0, 2.0] {
+            let v1 = coupled_kick_dispersed(vi, vbar, u, 0.0, ts, eps, h);
+            assert!((v1 - (u + eps * vbar) / (1.0 + eps)).abs() < 1e-15, "v = {vi}: {v1}");
+        }
+        // The mean velocity over a kick: the displacement of many short kicks.
+        let (a, h) = (0.7, 0.2);
+        let (n, mut x, mut vi) = (20000, 0.0, 2.0);
+        for _ in 0..n {
+            let v1 = coupled_kick_dispersed(vi, 1.5, u, a, ts, eps, h / n as f64);
+            x += 0.5 * (vi + v1) * h / n as f64;
+            vi = v1;
+        }
+        let vm = kick_mean_velocity(2.0, 1.5, u, a, ts, eps, h);
+        assert!((x / h - vm).abs() < 1e-8, "{} vs {vm}", x / h);
         // Without dust mass it is the plain drag kick.
         let a = coupled_kick(0.3, 1.0, 0.2, 0.5, 0.0, 0.1);
         let b = super::super::drag::kick(0.3, 1.0, 0.2, 0.5, 0.1);
