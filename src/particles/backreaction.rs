@@ -103,13 +103,14 @@ pub fn deposit_dust(g: &BlockGeom, st: &[Stencil1; 3], p: &Particle, vol: f64, a
 }
 
 /// The dust density and mass-weighted mean velocity at a particle's stencil, from the
-/// deposited fields `arr` ([`deposit_dust`]); the mean is `v` where no dust is deposited.
+/// deposited fields `arr` ([`deposit_dust`]); the mean is `v` where no dust is deposited (a NaN
+/// density is passed on, for the health check to find).
 #[inline]
 pub fn dust_at(g: &BlockGeom, st: &[Stencil1; 3], arr: &[f64], v: [f64; 3]) -> (f64, [f64; 3]) {
     let len = g.len;
     let rho = interpolate(g, st, &arr[..len]);
-    if !(rho > 0.0) {
-        return (rho.max(0.0), v);
+    if rho <= 0.0 {
+        return (0.0, v);
     }
     let vbar = std::array::from_fn(|q| interpolate(g, st, &arr[(1 + q) * len..(2 + q) * len]) / rho);
     (rho, vbar)
@@ -209,13 +210,17 @@ mod tests {
             let v1 = coupled_kick_dispersed(vi, vbar, u, 0.0, ts, eps, h);
             assert!((v1 - (u + eps * vbar) / (1.0 + eps)).abs() < 1e-15, "v = {vi}: {v1}");
         }
-        // The mean velocity over a kick: the displacement of many short kicks.
+        // The mean velocity over a kick: the displacement of many short kicks of the particle,
+        // the mean dust and the gas (which gets the drag's momentum).
         let (a, h) = (0.7, 0.2);
-        let (n, mut x, mut vi) = (20000, 0.0, 2.0);
+        let (n, mut x, mut vi, mut vb, mut ug) = (20000, 0.0, 2.0, 1.5, u);
+        let dh = h / n as f64;
         for _ in 0..n {
-            let v1 = coupled_kick_dispersed(vi, 1.5, u, a, ts, eps, h / n as f64);
-            x += 0.5 * (vi + v1) * h / n as f64;
-            vi = v1;
+            let v1 = coupled_kick_dispersed(vi, vb, ug, a, ts, eps, dh);
+            let vb1 = coupled_kick(vb, ug, a, ts, eps, dh);
+            ug -= eps * (vb1 - vb - a * dh);
+            x += 0.5 * (vi + v1) * dh;
+            (vi, vb) = (v1, vb1);
         }
         let vm = kick_mean_velocity(2.0, 1.5, u, a, ts, eps, h);
         assert!((x / h - vm).abs() < 1e-8, "{} vs {vm}", x / h);
