@@ -92,6 +92,7 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli) -> Result<(), 
     }
     let cfg = Config::from_tree(tree)?;
     let base_dir = cli.problem.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    piernik_mpi::config::limits::check_memory(&cfg, nranks, &base_dir)?;
     let setup = Setup::new(cfg, nranks, &base_dir)?;
     if cli.check {
         if rank == 0 {

@@ -16,6 +16,8 @@ use crate::particles::init::InitCfg;
 use crate::particles::{DragLaw, Kernel};
 use crate::rtvd::Limiter;
 
+pub mod limits;
+
 /// A resolved, validated scene.
 #[derive(Debug, Clone)]
 pub struct Config {
@@ -526,6 +528,7 @@ impl Config {
     /// Builds and validates a scene from its TOML tree. `nranks` is used for the checks that
     /// depend on the number of ranks (more ranks than blocks).
     pub fn from_tree(mut tree: toml::Table) -> Result<Config, RunError> {
+        let whole = tree.clone();
         for k in tree.keys() {
             if !TOP_KEYS.contains(&k.as_str()) {
                 let hint = match nearest(k, TOP_KEYS.iter().copied()) {
@@ -587,6 +590,7 @@ impl Config {
             particles,
         };
         cfg.validate()?;
+        limits::check(&whole, &cfg)?;
         Ok(cfg)
     }
 
