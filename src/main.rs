@@ -76,7 +76,7 @@ fn main() -> ExitCode {
         match main_rank(&world, cli, started) {
             Ok(()) => 0u8,
             Err(e) => {
-                if rank == 0 {
+                if rank == 0 && !e.to_string().is_empty() {
                     eprintln!("error: {e}");
                 }
                 e.exit_code() as u8
@@ -91,16 +91,22 @@ fn main() -> ExitCode {
 fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::time::Instant) -> Result<(), RunError> {
     let rank = world.rank();
     let nranks = world.size() as usize;
-    let mut tree = read_tree(&cli.problem, &cli.set)?;
-    if let Some(dir) = &cli.output {
-        piernik_mpi::config::apply_override(
-            &mut tree,
-            &format!("output.dir={}", toml::Value::String(dir.display().to_string())),
-        )?;
-    }
-    let cfg = Config::from_tree(tree)?;
-    let base_dir = cli.problem.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let setup = Setup::new(cfg, nranks, &base_dir)?;
+    let setup = agreed(
+        world,
+        (|| {
+            let mut tree = read_tree(&cli.problem, &cli.set)?;
+            if let Some(dir) = &cli.output {
+                piernik_mpi::config::apply_override(
+                    &mut tree,
+                    &format!("output.dir={}", toml::Value::String(dir.display().to_string())),
+                )?;
+            }
+            let cfg = Config::from_tree(tree)?;
+            let base_dir = cli.problem.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+            piernik_mpi::config::limits::check_memory(&cfg, nranks, &base_dir)?;
+            Setup::new(cfg, nranks, &base_dir)
+        })(),
+    )?;
     if cli.check {
         if rank == 0 {
             print!("{}", setup.describe());
@@ -199,4 +205,31 @@ fn continue_command(nranks: usize, ck: &str) -> String {
         line.push_str(&quote(a));
     }
     line
+}
+
+/// `res` of every rank made one outcome: if it failed on some rank (a file another node
+/// cannot read, a node with less memory), every rank fails, the lowest failing rank prints
+/// its message, and the others return a silent error — no rank is left waiting for the
+/// others in a collective call.
+fn agreed<T>(world: &mpi::topology::SimpleCommunicator, res: Result<T, RunError>) -> Result<T, RunError> {
+    use mpi::collective::SystemOperation;
+    let (rank, n) = (world.rank(), world.size());
+    let mine = if res.is_err() { rank } else { n };
+    let mut first = n;
+    world.all_reduce_into(&mine, &mut first, SystemOperation::min());
+    let silent = |e: RunError| match e {
+        RunError::Input(_) => RunError::Input(String::new()),
+        RunError::Numerical(_) => RunError::Numerical(String::new()),
+        RunError::Other(_) => RunError::Other(String::new()),
+    };
+    match res {
+        Ok(v) if first == n => Ok(v),
+        Err(e) if first == rank && rank != 0 => {
+            eprintln!("error: {e}");
+            Err(silent(e))
+        }
+        Err(e) if first == rank => Err(e),
+        Err(e) => Err(silent(e)),
+        Ok(_) => Err(RunError::Input(String::new())),
+    }
 }

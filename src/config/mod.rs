@@ -16,6 +16,8 @@ use crate::particles::init::InitCfg;
 use crate::particles::{DragLaw, Kernel};
 use crate::rtvd::Limiter;
 
+pub mod limits;
+
 /// A resolved, validated scene.
 #[derive(Debug, Clone)]
 pub struct Config {
@@ -603,6 +605,7 @@ impl Config {
     /// Builds and validates a scene from its TOML tree. `nranks` is used for the checks that
     /// depend on the number of ranks (more ranks than blocks).
     pub fn from_tree(mut tree: toml::Table) -> Result<Config, RunError> {
+        let whole = tree.clone();
         let mut identity = tree.clone();
         for k in ["time", "output", "scheme"] {
             identity.remove(k);
@@ -672,6 +675,7 @@ impl Config {
             identity,
         };
         cfg.validate()?;
+        limits::check(&whole, &cfg)?;
         Ok(cfg)
     }
 
