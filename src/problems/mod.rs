@@ -19,10 +19,13 @@ mod field_loop;
 mod mhd_blast;
 mod mhd_tube;
 mod mhd_wave;
+mod noh;
 mod orszag_tang;
 mod sedov;
+mod shu_osher;
 mod sod;
 mod sound_wave;
+mod woodward_colella;
 
 /// An initial condition.
 pub trait Problem: Send {
@@ -52,6 +55,9 @@ pub const NAMES: &[&str] = &[
     "orszag_tang",
     "cpaw",
     "mhd_blast",
+    "woodward_colella",
+    "noh",
+    "shu_osher",
 ];
 
 /// Builds the problem the scene names, with its parameters checked.
@@ -69,6 +75,9 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "mhd_linear_wave" => Box::new(mhd_wave::MhdWave::new(p, fluids, dom)?),
         "cpaw" => Box::new(cpaw::Cpaw::new(p, fluids, dom)?),
         "mhd_blast" => Box::new(mhd_blast::MhdBlast::new(p, fluids, dom)?),
+        "woodward_colella" => Box::new(woodward_colella::WoodwardColella::new(p, fluids, dom)?),
+        "noh" => Box::new(noh::Noh::new(p, fluids, dom)?),
+        "shu_osher" => Box::new(shu_osher::ShuOsher::new(p, fluids, dom)?),
         "field_loop" => Box::new(field_loop::FieldLoop::new(p, fluids, dom)?),
         "brio_wu" | "rj2a" => Box::new(mhd_tube::MhdTube::new(&cfg.problem.name, p, fluids, dom)?),
         other => {
