@@ -162,12 +162,14 @@ fn for_lines<const N: usize>(
             for k in ks {
                 let start = g.idx(g.ng[0], g.ng[1], k);
                 let end = g.idx(g.ng[0] + g.n[0] - 1, g.ng[1] + g.n[1] - 1, k) + 1;
+                // The lines start 4 cells before the plane's first interior cell (its
+                // row's ghosts), as far as the kernel may read.
                 let lines = Lines {
-                    base: start - 3,
+                    base: start - 4,
                     stride: 1,
                     lanes: 1,
-                    l0: 3,
-                    l1: 3 + end - start,
+                    l0: 4,
+                    l1: 4 + end - start,
                 };
                 kernel(&mut b.u, g.len, &vars, &lines);
             }

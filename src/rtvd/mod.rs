@@ -116,6 +116,15 @@ pub trait LineFlux<const N: usize> {
     fn flux(&self, u: &[f64; N], b: &[f64; 3]) -> ([f64; N], f64);
     /// Whether the flux reads the magnetic field (which the kernel then packs per cell).
     const MAGNETIC: bool = false;
+    /// Whether the kernel guards the positivity of this fluid's states (see
+    /// [`LineFlux::admissible`]): a cell whose second-order update would not be admissible
+    /// is updated with the first-order fluxes on both its faces.
+    const POSITIVITY: bool = false;
+    /// Whether the state `u` is physically admissible (positive density and pressure).
+    #[inline(always)]
+    fn admissible(&self, _u: &[f64; N]) -> bool {
+        true
+    }
 }
 
 /// Adiabatic ideal gas.
@@ -199,6 +208,13 @@ impl LineFlux<5> for Adiabatic {
         let c = freezing(v, cs, self.smooth);
         ([mn, mn * v + p, m1 * v, m2 * v, (e + p) * v], c)
     }
+    const POSITIVITY: bool = true;
+    #[inline(always)]
+    fn admissible(&self, u: &[f64; 5]) -> bool {
+        let [rho, mn, m1, m2, e] = *u;
+        // The pressure as the health check computes it (`Fluid::pressure`).
+        (rho > 0.0) & (2.0 * rho * e > mn * mn + m1 * m1 + m2 * m2)
+    }
 }
 
 impl LineFlux<4> for Isothermal {
@@ -247,6 +263,10 @@ pub struct Workspace {
     flux: Vec<f64>,
     /// The cell-centred magnetic field of the lines (magnetic fluxes only).
     ab: Vec<f64>,
+    /// First-order fluxes of the initial state (fluids with a positivity guard).
+    flux1: Vec<f64>,
+    /// Per packed cell: 1 where the second-order update is not admissible.
+    bad: Vec<u8>,
 }
 
 impl Workspace {
@@ -404,11 +424,15 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     ws: &mut Workspace,
     aux: Option<(&[f64], [usize; 3])>,
 ) {
-    assert!(lines.l0 >= 3 && lines.l1 > lines.l0);
+    // Lines read beyond each end: 3 for the scheme; a fluid with a positivity guard needs
+    // the admissibility of the first line beyond each end too (it decides the flux of the
+    // end faces), which reads one line more.
+    let ext = if E::POSITIVITY { 4 } else { 3 };
+    assert!(lines.l0 >= ext && lines.l1 > lines.l0);
     let w = lines.lanes;
     let s = w;
-    let first = lines.l0 - 3;
-    let nl = lines.l1 - lines.l0 + 6;
+    let first = lines.l0 - ext;
+    let nl = lines.l1 - lines.l0 + 2 * ext;
     let m = nl * w;
     let st = lines.stride;
     // Offsets of the first cell read, per variable; every cell touched below lies in u.
@@ -416,7 +440,19 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     let last = (nl - 1) * st + w;
     assert!(off.iter().all(|&o| o + last <= u.len()) && st >= w);
     ws.ensure(N * m);
-    let Workspace { uh, fr, fl, flux, ab } = ws;
+    if E::POSITIVITY {
+        ws.flux1.resize(ws.flux1.len().max(N * m), 0.0);
+        ws.bad.resize(ws.bad.len().max(m), 0);
+    }
+    let Workspace {
+        uh,
+        fr,
+        fl,
+        flux,
+        ab,
+        flux1,
+        bad,
+    } = ws;
     let (uh, fr, fl, flux) = (&mut uh[..N * m], &mut fr[..N * m], &mut fl[..N * m], &mut flux[..N * m]);
     // The magnetic field, packed like the lines (it does not change during the step).
     if E::MAGNETIC {
@@ -449,11 +485,16 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
             }
         }
     });
-    // First-order upwind half step into uh on packed cells s .. m - s.
+    // First-order upwind half step into uh on packed cells s .. m - s. The first-order
+    // fluxes are kept (in flux1) when the positivity guard may need them for the full step.
     let hdt = 0.5 * dtdx;
     for v in 0..N {
         let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
-        let fx = &mut flux[v * m..(v + 1) * m];
+        let fx = if E::POSITIVITY {
+            &mut flux1[v * m..(v + 1) * m]
+        } else {
+            &mut flux[v * m..(v + 1) * m]
+        };
         for i in 0..m - s {
             fx[i] = r[i] - lf[i + s];
         }
@@ -462,14 +503,68 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         each_cell(w, st, s, m - s, |p, g| h[p] = uv[g] - hdt * (fx[p] - fx[p - s]));
     }
     // Stage 2: fluxes of the half-step state, limited to second order; the full step from
-    // the initial state is written in place for lines 3 .. nl - 3.
+    // the initial state is written in place for lines ext .. nl - ext.
     split_fluxes::<N, E>(eos, uh, ab, fr, fl, m, s, m - s);
+    if !E::POSITIVITY {
+        for v in 0..N {
+            let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
+            let fx = &mut flux[v * m..(v + 1) * m];
+            second_order_flux::<L>(r, lf, fx, s, 2 * s, m - 3 * s);
+            let uv = &mut u[off[v]..off[v] + last];
+            each_cell(w, st, 3 * s, m - 3 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
+        }
+        return;
+    }
+    // With the positivity guard (first-order flux correction): the second-order fluxes of
+    // every face from the one below line 3 to the one above line nl - 4, ...
+    let flux1 = &flux1[..];
     for v in 0..N {
         let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
-        let fx = &mut flux[v * m..(v + 1) * m];
-        second_order_flux::<L>(r, lf, fx, s, 2 * s, m - 3 * s);
+        second_order_flux::<L>(r, lf, &mut flux[v * m..(v + 1) * m], s, 2 * s, m - 3 * s);
+    }
+    // ... the admissibility of the second-order update of lines 3 .. nl - 3 (the advanced
+    // lines and one beyond each end, so that both sides of a block face decide alike) ...
+    // (the tentative states go into uh, no longer needed)
+    for v in 0..N {
+        let fx = &flux[v * m..(v + 1) * m];
+        let h = &mut uh[v * m..(v + 1) * m];
+        let uv = &u[off[v]..off[v] + last];
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+            h[p] = uv[g] - dtdx * (fx[p] - fx[p - s])
+        });
+    }
+    let bad = &mut bad[..m];
+    let mut nbad = 0u32;
+    for p in 3 * s..m - 3 * s {
+        // SAFETY: p < m and uh holds N * m entries.
+        let x: [f64; N] = std::array::from_fn(|v| unsafe { *uh.get_unchecked(v * m + p) });
+        let b = !eos.admissible(&x) as u8;
+        bad[p] = b;
+        nbad += b as u32;
+    }
+    if nbad == 0 {
+        for v in 0..N {
+            let h = &uh[v * m..(v + 1) * m];
+            let uv = &mut u[off[v]..off[v] + last];
+            each_cell(w, st, 4 * s, m - 4 * s, |p, g| uv[g] = h[p]);
+        }
+        return;
+    }
+    // ... and a face next to a cell whose update is not admissible takes the first-order
+    // flux of the initial state, which keeps density and pressure positive (for a freezing
+    // speed of at least |v| + c_s and dt c / dx <= 1 each split flux u c +- F is an
+    // admissible state times c, and the first-order update is a positive sum of them).
+    for p in 3 * s..m - 4 * s {
+        if bad[p] | bad[p + s] != 0 {
+            for v in 0..N {
+                flux[v * m + p] = flux1[v * m + p];
+            }
+        }
+    }
+    for v in 0..N {
+        let fx = &flux[v * m..(v + 1) * m];
         let uv = &mut u[off[v]..off[v] + last];
-        each_cell(w, st, 3 * s, m - 3 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
+        each_cell(w, st, 4 * s, m - 4 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
     }
 }
 
