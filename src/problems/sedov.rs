@@ -21,6 +21,10 @@ struct Params {
     /// Ambient pressure.
     #[serde(default = "p0")]
     p0: f64,
+    /// Instead of `p0`: the ratio of the deposit's pressure to the ambient pressure (the
+    /// ambient pressure then follows from the deposit of the resolution at hand).
+    #[serde(default)]
+    pressure_ratio: Option<f64>,
     /// Radius of the energy deposit, in cells of the x spacing.
     #[serde(default = "r_inj")]
     r_inj_cells: f64,
@@ -48,7 +52,15 @@ pub struct Sedov {
 impl Sedov {
     /// Reads `[problem]` and checks for an adiabatic fluid `gas`.
     pub fn new(p: &toml::Table, fluids: &Fluids, dom: &Domain) -> Result<Self, RunError> {
-        let q: Params = problem_params(p)?;
+        let mut q: Params = problem_params(p)?;
+        if q.pressure_ratio.is_some() && p.contains_key("p0") {
+            return input_err("problem.p0 and problem.pressure_ratio both given: give one of them");
+        }
+        if let Some(r) = q.pressure_ratio {
+            if !(r.is_finite() && r > 0.0) {
+                return input_err(format!("problem.pressure_ratio = {r}: must be a finite number > 0"));
+            }
+        }
         let gas = need_fluid(fluids, "sedov", "gas", &[FluidKind::Adiabatic])?.clone();
         for (k, v) in [
             ("energy", q.energy),
@@ -87,6 +99,9 @@ impl Sedov {
         }
         let vol = count as f64 * dom.cell_volume();
         let p_in = (gas.gamma - 1.0) * q.energy / vol;
+        if let Some(r) = q.pressure_ratio {
+            q.p0 = p_in / r;
+        }
         Ok(Sedov { q, gas, p_in, r_inj })
     }
 }
