@@ -1,6 +1,8 @@
-//! A numerical failure: two gas streams leaving each other at +-3 (a strong double
-//! rarefaction, beyond what the scheme keeps positive) drive the pressure at the centre
-//! negative within a few steps. The run must exit with code 3, name the step, block and cell
+//! A numerical failure: two cold gas streams (p = 1e-6) colliding at +-1 (a strong shock
+//! pair whose kinetic energy overshoots the tiny internal energy next to the cells that the
+//! scheme's one-pass positivity guard corrects) drive the pressure at the centre negative
+//! within a few steps. (Streams leaving each other at +-3, the scene used before the guard,
+//! now stay positive.) The run must exit with code 3, name the step, block and cell
 //! once, leave the state in `<name>_failed.h5` and keep the outputs written before intact,
 //! with no temporary file left.
 
@@ -11,18 +13,18 @@ use std::path::Path;
 const NX: usize = 128;
 const NY: usize = 8;
 /// Output spacing.
-const DT: f64 = 0.002;
+const DT: f64 = 0.01;
 const SETS: &[&str] = &[
     "domain.n=[128,8]",
     "domain.lo=[0.0,0.0]",
     "domain.hi=[1.0,0.0625]",
     "domain.boundary=[\"outflow\",\"periodic\"]",
     "problem.rho_r=1.0",
-    "problem.p_l=0.4",
-    "problem.p_r=0.4",
-    "problem.v_l=-3.0",
-    "problem.v_r=3.0",
-    "output.dt=0.002",
+    "problem.p_l=1e-6",
+    "problem.p_r=1e-6",
+    "problem.v_l=1.0",
+    "problem.v_r=-1.0",
+    "output.dt=0.01",
 ];
 
 /// What the failure message says.
