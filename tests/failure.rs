@@ -25,6 +25,8 @@ const SETS: &[&str] = &[
     "problem.v_l=1.0",
     "problem.v_r=-1.0",
     "output.dt=0.01",
+    // The step is not redone (tests/restart.rs covers the redo that gives up).
+    "time.max_retries=0",
 ];
 
 /// What the failure message says.
@@ -83,15 +85,7 @@ fn failing_run(ranks: usize, blocks: [usize; 2]) -> (Failure, tempfile::TempDir)
         o.status
     );
     // The message, once, on stderr (mpirun adds its own notice about the exit code).
-    // (Each step redone before giving up is reported as a warning first.)
-    let lines: Vec<&str> = stderr
-        .lines()
-        .filter(|l| l.starts_with("error:") && l.contains("numerical failure"))
-        .collect();
-    assert!(
-        stderr.contains("step redone with dt") && lines.iter().all(|l| l.contains("after redoing the step 4 times")),
-        "{what}: the failed step is redone time.max_retries = 4 times first:\n{stderr}"
-    );
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.contains("numerical failure")).collect();
     assert_eq!(
         lines.len(),
         1,

@@ -137,7 +137,7 @@ fn a_vanished_output_folder_ends_the_run_with_exit_1() {
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "stderr: {err}");
-    assert!(err.contains("writing"), "{err}");
+    assert!(err.contains(".sedov_00"), "names the file: {err}");
     assert!(err.contains("no longer exists"), "{err}");
 }
 

@@ -448,18 +448,24 @@ fn a_step_that_breaks_the_cfl_limit_is_redone() {
 
 #[test]
 fn a_step_that_no_smaller_dt_cures_ends_with_exit_3() {
-    // Two streams leaving each other faster than the gas can follow: a vacuum opens, and the
-    // scheme gives a negative pressure at the centre whatever the step.
+    // Two cold streams colliding at Mach 1e8: the thermal energy is 1e-16 of the kinetic
+    // one, and the pressure of a cell next to the outflow face comes out negative by
+    // round-off whatever the step.
     let d = tmp();
     let o = run_raw(
         1,
         &problem("sod"),
         &[
-            "problem.v_l=-5.0",
-            "problem.v_r=5.0",
-            "problem.p_l=0.4",
-            "problem.p_r=0.4",
+            "domain.n=[128,8]",
+            "domain.lo=[0.0,0.0]",
+            "domain.hi=[1.0,0.0625]",
+            "domain.boundary=[\"outflow\",\"periodic\"]",
             "problem.rho_r=1.0",
+            "problem.p_l=1e-12",
+            "problem.p_r=1e-12",
+            "problem.v_l=100.0",
+            "problem.v_r=-100.0",
+            "output.dt=0.01",
         ],
         d.path(),
     );
@@ -467,7 +473,7 @@ fn a_step_that_no_smaller_dt_cures_ends_with_exit_3() {
     assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("negative pressure"), "{err}");
     assert!(err.contains("after redoing the step 4 times with smaller dt"), "{err}");
-    assert_eq!(err.matches("step redone with dt").count() % 4, 0, "{err}");
+    assert!(err.contains("retry 4 of time.max_retries = 4"), "{err}");
     assert!(d.path().join("sod_failed.h5").is_file());
     assert!(!d.path().join("summary.json").exists());
 }

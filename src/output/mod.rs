@@ -151,7 +151,7 @@ pub fn write_atomic(
     let renamed = if comm.rank() == 0 {
         std::fs::rename(&tmp, path).map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
-            format!("cannot move '{}' into place: {e}", tmp.display())
+            format!("cannot move '{}' into place: {e}{}", tmp.display(), storage_note(path))
         })
     } else {
         Ok(())
