@@ -295,6 +295,9 @@ pub struct Sim<'c> {
     base: String,
     /// The run's counters (what a checkpoint keeps besides the fields and particles).
     pub run: RunState,
+    /// Buffers of the per-step reduction.
+    red_local: Vec<f64>,
+    red_global: Vec<f64>,
 }
 
 /// The counters of a run that a checkpoint keeps, so that a continued run numbers and times
@@ -604,6 +607,8 @@ impl<'c> Sim<'c> {
             out_dir,
             base,
             run: RunState::default(),
+            red_local: Vec::new(),
+            red_global: Vec::new(),
         }
     }
 
@@ -1121,11 +1126,11 @@ impl<'c> Sim<'c> {
     /// The largest stable step of this rank's cells (CFL over every fluid and sweep
     /// direction), the largest |velocity component| per fluid, and the first cell that is
     /// not physical, if any.
-    fn scan(&self) -> (f64, Vec<f64>, Option<Failure>) {
+    fn scan(&self, vmax: &mut [f64]) -> (f64, Option<Failure>) {
         let dom = &self.setup.dom;
         let inv_dx = dom.dx.map(|x| 1.0 / x);
         let mut max_rate = 0.0f64;
-        let mut vmax = vec![0.0f64; self.setup.fluids.list.len()];
+        vmax.fill(0.0);
         for b in &self.blocks {
             let g = &b.geom;
             let len = g.len;
@@ -1165,7 +1170,6 @@ impl<'c> Sim<'c> {
                     let cell = [0, 1, 2].map(|d| g.off[d] + ijk[d] - g.ng[d]);
                     return (
                         0.0,
-                        vmax,
                         Some(Failure {
                             block: g.id,
                             cell,
@@ -1183,7 +1187,7 @@ impl<'c> Sim<'c> {
         } else {
             f64::INFINITY
         };
-        (dt, vmax, None)
+        (dt, None)
     }
 
     /// The first interior cell of fluid `fl` in block `b` that is not physical, and why.
@@ -1226,7 +1230,16 @@ impl<'c> Sim<'c> {
     /// The agreed time step, the fluids' own CFL step, the control requests of all ranks
     /// and, if any rank found an unphysical cell, the failure message.
     fn agree(&mut self, req: crate::control::Request) -> Agreed {
-        let (dt_fluid, vmax, fail) = self.scan();
+        // The reduction's words (buffers kept across steps: no allocation per step):
+        // 1/dt, failing block, particle failure, 1/dt of the fluids, the requests, then the
+        // largest velocity per fluid.
+        let nf = self.setup.fluids.list.len();
+        let nfix = 4 + req.words().len();
+        let mut local = std::mem::take(&mut self.red_local);
+        let mut global = std::mem::take(&mut self.red_global);
+        local.resize(nfix + nf, 0.0);
+        global.resize(nfix + nf, 0.0);
+        let (dt_fluid, fail) = self.scan(&mut local[nfix..]);
         let mut dt = dt_fluid;
         // Particles: the step limit, and finite positions and velocities.
         let mut part_bad = 0.0;
@@ -1250,18 +1263,16 @@ impl<'c> Sim<'c> {
         }
         let nb = self.setup.dec.blocks.len() as f64;
         let inv = |x: f64| if x.is_finite() { 1.0 / x } else { 0.0 };
-        let mut local = vec![
+        local[..4].copy_from_slice(&[
             inv(dt),
             fail.as_ref().map(|f| nb - f.block as f64).unwrap_or(0.0),
             part_bad,
             inv(dt_fluid),
-        ];
-        local.extend_from_slice(&req.words());
-        let nfix = local.len();
-        local.extend_from_slice(&vmax);
-        let mut global = vec![0.0f64; local.len()];
+        ]);
+        local[4..nfix].copy_from_slice(&req.words());
         self.comm
             .all_reduce_into(&local[..], &mut global[..], SystemOperation::max());
+        self.red_local = local;
         for (a, b) in self.vmax.iter_mut().zip(&global[nfix..]) {
             *a = a.max(*b);
         }
@@ -1272,9 +1283,11 @@ impl<'c> Sim<'c> {
             fail: None,
             req: crate::control::Request::from_words(&global[4..nfix]),
         };
-        if global[1] == 0.0 {
+        let (g1, g2) = (global[1], global[2]);
+        self.red_global = global;
+        if g1 == 0.0 {
             let (step, t) = (self.step, self.t);
-            out.fail = match global[2] {
+            out.fail = match g2 {
                 0.0 => None,
                 1.0 => Some(format!(
                     "numerical failure after step {step}: a particle has a NaN or infinite position or velocity (t = {t:e})"
@@ -1285,7 +1298,7 @@ impl<'c> Sim<'c> {
             };
             return out;
         }
-        let block = (nb - global[1]) as usize;
+        let block = (nb - g1) as usize;
         let owner = self.setup.dec.owner[block] as i32;
         let mut msg = [0u8; 512];
         if self.rank as i32 == owner {
