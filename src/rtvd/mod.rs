@@ -523,33 +523,35 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         second_order_flux::<L>(r, lf, &mut flux[v * m..(v + 1) * m], s, 2 * s, m - 3 * s);
     }
     // ... the admissibility of the second-order update of lines 3 .. nl - 3 (the advanced
-    // lines and one beyond each end, so that both sides of a block face decide alike) ...
-    // (the tentative states go into uh, no longer needed)
-    for v in 0..N {
-        let fx = &flux[v * m..(v + 1) * m];
-        let h = &mut uh[v * m..(v + 1) * m];
-        let uv = &u[off[v]..off[v] + last];
-        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
-            h[p] = uv[g] - dtdx * (fx[p] - fx[p - s])
-        });
-    }
-    let bad = &mut bad[..m];
+    // lines and one beyond each end, so that both sides of a block face decide alike),
+    // counted in one pass over the cells without storing the tentative states (the same
+    // expression as the update below, so the same bits) ...
     let mut nbad = 0u32;
-    for p in 3 * s..m - 3 * s {
-        // SAFETY: p < m and uh holds N * m entries.
-        let x: [f64; N] = std::array::from_fn(|v| unsafe { *uh.get_unchecked(v * m + p) });
-        let b = !eos.admissible(&x) as u8;
-        bad[p] = b;
-        nbad += b as u32;
-    }
+    let tentative = |p: usize, g: usize| -> [f64; N] {
+        std::array::from_fn(|v| {
+            // SAFETY: p, p - s < m and off[v] + g < off[v] + last <= u.len() (checked above).
+            unsafe {
+                let fx = flux.get_unchecked(v * m + p) - flux.get_unchecked(v * m + p - s);
+                u.get_unchecked(off[v] + g) - dtdx * fx
+            }
+        })
+    };
+    each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+        nbad += !eos.admissible(&tentative(p, g)) as u32;
+    });
     if nbad == 0 {
         for v in 0..N {
-            let h = &uh[v * m..(v + 1) * m];
+            let fx = &flux[v * m..(v + 1) * m];
             let uv = &mut u[off[v]..off[v] + last];
-            each_cell(w, st, 4 * s, m - 4 * s, |p, g| uv[g] = h[p]);
+            each_cell(w, st, 4 * s, m - 4 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
         }
         return;
     }
+    let bad = &mut bad[..m];
+    bad.fill(0);
+    each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+        bad[p] = !eos.admissible(&tentative(p, g)) as u8;
+    });
     // ... and a face next to a cell whose update is not admissible takes the first-order
     // flux of the initial state, which keeps density and pressure positive (for a freezing
     // speed of at least |v| + c_s and dt c / dx <= 1 each split flux u c +- F is an
