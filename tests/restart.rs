@@ -305,6 +305,23 @@ fn start_long(out: &Path, extra: &[&str]) -> std::process::Child {
     c.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
 }
 
+/// The pids of the two rank processes of a run started by [`start_long`]: those with its
+/// output folder on their command line, but not mpirun itself.
+fn rank_pids(out: &Path, child: &std::process::Child) -> Vec<String> {
+    let list = std::process::Command::new("pgrep")
+        .arg("-f")
+        .arg(out.to_str().unwrap())
+        .output()
+        .unwrap();
+    let ranks: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .split_whitespace()
+        .filter(|p| *p != child.id().to_string())
+        .map(String::from)
+        .collect();
+    assert_eq!(ranks.len(), 2, "rank processes: {ranks:?}");
+    ranks
+}
+
 /// Waits until the run has written its first output (it is stepping), up to 60 s.
 fn wait_started(out: &Path) {
     let t0 = Instant::now();
@@ -376,19 +393,7 @@ fn signals_wall_limit_and_stop_file_end_with_a_checkpoint() {
     let out = d.path().join("term");
     let child = start_long(&out, &[]);
     wait_started(&out);
-    // The rank processes: those with this run's output folder on their command line, but
-    // not mpirun itself.
-    let list = std::process::Command::new("pgrep")
-        .arg("-f")
-        .arg(out.to_str().unwrap())
-        .output()
-        .unwrap();
-    let ranks: Vec<String> = String::from_utf8_lossy(&list.stdout)
-        .split_whitespace()
-        .filter(|p| *p != child.id().to_string())
-        .map(String::from)
-        .collect();
-    assert_eq!(ranks.len(), 2, "rank processes: {ranks:?}");
+    let ranks = rank_pids(&out, &child);
     for p in &ranks {
         assert!(std::process::Command::new("kill")
             .args(["-TERM", p])
@@ -496,4 +501,24 @@ fn a_rank_that_panics_stops_the_whole_job() {
     assert!(err.contains("rank 1 failed"), "{err}");
     assert!(t0.elapsed() < Duration::from_secs(20), "took {:?}", t0.elapsed());
     assert!(!d.path().join("summary.json").exists());
+}
+
+#[test]
+fn a_rank_that_dies_stops_the_whole_job() {
+    // A rank killed outright (no panic, no message): mpirun ends the job promptly.
+    let d = tmp();
+    let out = d.path().join("out");
+    let child = start_long(&out, &[]);
+    wait_started(&out);
+    let ranks = rank_pids(&out, &child);
+    let t0 = Instant::now();
+    assert!(std::process::Command::new("kill")
+        .args(["-KILL", &ranks[1]])
+        .status()
+        .unwrap()
+        .success());
+    let o = child.wait_with_output().unwrap();
+    assert!(!o.status.success());
+    assert!(t0.elapsed() < Duration::from_secs(20), "took {:?}", t0.elapsed());
+    assert!(!out.join("summary.json").exists());
 }
