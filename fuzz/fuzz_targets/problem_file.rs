@@ -106,22 +106,9 @@ const KEYS: &[&str] = &[
     "particles.sticking.radius_cells",
 ];
 
-/// Words of the schema's string values.
+/// Words of the schema's string values besides the problem names
+/// (`piernik_mpi::problems::NAMES`, which the value list takes first).
 const WORDS: &[&str] = &[
-    "sod",
-    "sound_wave",
-    "sedov",
-    "dust_sine",
-    "dust_fronts",
-    "dust_in_gas",
-    "dustybox",
-    "brio_wu",
-    "rj2a",
-    "field_loop",
-    "mhd_linear_wave",
-    "orszag_tang",
-    "cpaw",
-    "mhd_blast",
     "periodic",
     "outflow",
     "reflecting",
@@ -210,14 +197,22 @@ fn value(k: u8) -> toml::Value {
     ];
     let nf = floats.len();
     let ni = ints.len();
-    let nw = WORDS.len();
+    let names = piernik_mpi::problems::NAMES;
+    let nw = names.len() + WORDS.len();
     let k = k as usize;
     if k < nf {
         Float(floats[k])
     } else if k < nf + ni {
         Integer(ints[k - nf])
     } else if k < nf + ni + nw {
-        String(WORDS[k - nf - ni].to_string())
+        let w = k - nf - ni;
+        String(
+            names
+                .get(w)
+                .copied()
+                .unwrap_or_else(|| WORDS[w - names.len()])
+                .to_string(),
+        )
     } else {
         match (k - nf - ni - nw) % 12 {
             0 => Array(vec![]),
