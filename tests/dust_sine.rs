@@ -73,7 +73,7 @@ fn density_before_shock_and_peak_grows() {
     println!("dust_sine L1(rho) at t_s/2, N = 128, 256, 512: {errs:?}");
     // With the local freezing speed c = |v| the split fluxes have a kink at the stagnation
     // point x = 1/2, where the density peak forms: a few cells there keep an O(1%) error,
-    // so the density converges at first order in L1 (measured 1.5 from 128 to 256, 1.06
+    // so the density converges at first order in L1 (measured 1.44 from 128 to 256, 1.06
     // from 256 to 512) while the velocity converges at second order.
     assert!(errs[1] < 7e-4, "density error at N=256: {:e}", errs[1]);
     assert!(
@@ -97,9 +97,6 @@ fn density_before_shock_and_peak_grows() {
     assert!(last > 50.0, "after 4 t_s the peak holds too little: {last}");
 }
 
-/// The one case where the |v| <= 1.3 A bound is known not to hold (see the README).
-const KNOWN_OVER_BOUND: (&str, usize) = ("superbee", 64);
-
 #[test]
 fn stable_long_after_shock_every_limiter() {
     for lim in ["vanleer", "minmod", "moncen", "superbee"] {
@@ -113,14 +110,14 @@ fn stable_long_after_shock_every_limiter() {
             assert!(rho.iter().all(|&r| r > 0.0), "{lim} N={n}: non-positive density");
             let vmax = s["max_velocity"]["dust"].as_f64().unwrap();
             println!("{lim:>8} N={n:<5} max |v|/A over the run = {vmax:.4}");
-            if (lim, n) == KNOWN_OVER_BOUND {
-                // The 1.3 A bound is NOT met here: superbee's over-compression at shock
-                // formation (t = 1.29 t_s) gives one cell beside the forming peak 1.354 A.
-                // Kept as a guard that it does not get worse, and reported.
-                assert!(vmax <= 1.36, "{lim} N={n}: |v| reached {vmax} > 1.36 A");
-            } else {
-                assert!(vmax <= 1.3, "{lim} N={n}: |v| reached {vmax} > 1.3 A");
-            }
+            assert!(vmax <= 1.3, "{lim} N={n}: |v| reached {vmax} > 1.3 A");
+            // The exact solution never exceeds A; the velocity bound of the pressureless
+            // fluid (flux-corrected transport, see src/rtvd) holds the scheme to it within
+            // the 6e-4 A that cells next to a corrected one can still gain (superbee).
+            assert!(
+                vmax <= 1.001,
+                "{lim} N={n}: |v| reached {vmax} A: the velocity bound is broken"
+            );
             assert!(
                 s["mass_rel_change"].as_f64().unwrap().abs() < 1e-12,
                 "{lim} N={n}: mass not conserved"

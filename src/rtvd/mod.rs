@@ -125,6 +125,68 @@ pub trait LineFlux<const N: usize> {
     fn admissible(&self, _u: &[f64; N]) -> bool {
         true
     }
+    /// Whether the guard also asks the velocity of an updated cell to lie within the
+    /// velocities of the cell and its two neighbours along the sweep before the step (a
+    /// discrete maximum principle), and meets it by flux-corrected transport rather than
+    /// first-order fluxes: the pressureless fluid, whose velocity nothing bounds but the
+    /// velocities it mixes.
+    const VELOCITY_BOUND: bool = false;
+}
+
+/// The range (min, max) of one velocity component over cells i - 1, i, i + 1 before the
+/// step, widened by 1e-12 of its largest magnitude: a bound of the discrete maximum
+/// principle of a pressureless fluid. The first-order upwind update (c = |v|,
+/// dt |v| / dx <= 1) is a mass-weighted mean of those velocities, so it lies within it.
+#[inline(always)]
+fn range3(a: f64, b: f64, c: f64) -> (f64, f64) {
+    let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+    // Widened by the round-off of m_k / rho, so that a uniform velocity is not a bound of
+    // zero width that rounding alone breaks.
+    let tol = 1e-12 * lo.abs().max(hi.abs());
+    (lo - tol, hi + tol)
+}
+
+/// Whether every velocity component of the state `t` (with `t[0] > 0`) lies in `range`,
+/// compared as v_min rho <= m_k <= v_max rho (no division).
+#[inline(always)]
+fn within<const N: usize>(t: &[f64; N], range: &[(f64, f64); 3]) -> bool {
+    let mut ok = true;
+    for k in 1..N.min(4) {
+        let (lo, hi) = range[k - 1];
+        ok &= (t[k] >= lo * t[0]) & (t[k] <= hi * t[0]);
+    }
+    ok
+}
+
+/// The Zalesak (1979) flux-correction factor of one cell: the largest R in [0, 1] such that
+/// the first-order update `u1` plus R times every antidiffusive contribution that works
+/// against a bound (`ar`, `al`: second- minus first-order flux at the right and left face)
+/// keeps the velocity in `range` and the density above a tenth of its first-order value.
+/// Each bound is a linear function q(u) <= 0 of the state (m_k - v_max rho, v_min rho -
+/// m_k, -rho); the first-order update meets it with margin -q(u1).
+#[inline(always)]
+fn zalesak_factor<const N: usize>(
+    u1: &[f64; N],
+    ar: &[f64; N],
+    al: &[f64; N],
+    range: &[(f64, f64); 3],
+    dtdx: f64,
+) -> f64 {
+    let mut r: f64 = 1.0;
+    let mut bound = |q: &dyn Fn(&[f64; N]) -> f64, margin: f64| {
+        // The change of q from the corrections is dtdx (q(al) - q(ar)) for full factors.
+        let adverse = dtdx * ((-q(ar)).max(0.0) + q(al).max(0.0));
+        if adverse > margin {
+            r = r.min(margin.max(0.0) / adverse);
+        }
+    };
+    bound(&|u| -u[0], 0.9 * u1[0]);
+    for k in 1..N.min(4) {
+        let (lo, hi) = range[k - 1];
+        bound(&|u| u[k] - hi * u[0], hi * u1[0] - u1[k]);
+        bound(&|u| lo * u[0] - u[k], u1[k] - lo * u1[0]);
+    }
+    r
 }
 
 /// Adiabatic ideal gas.
@@ -235,6 +297,12 @@ impl LineFlux<4> for Dust {
         let v = mn / rho;
         ([mn, mn * v, m1 * v, m2 * v], v.abs())
     }
+    const POSITIVITY: bool = true;
+    #[inline(always)]
+    fn admissible(&self, u: &[f64; 4]) -> bool {
+        u[0] > 0.0
+    }
+    const VELOCITY_BOUND: bool = true;
 }
 
 /// Where the kernel's lines lie in a block array: lane `q` of line `l` is element
@@ -267,6 +335,11 @@ pub struct Workspace {
     flux1: Vec<f64>,
     /// Per packed cell: 1 where the second-order update is not admissible.
     bad: Vec<u8>,
+    /// Per packed cell: its flux-correction factor (fluids with a velocity bound).
+    rlim: Vec<f64>,
+    /// Per packed cell: the velocity components before the step (fluids with a velocity
+    /// bound).
+    vel: Vec<f64>,
 }
 
 impl Workspace {
@@ -444,6 +517,10 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         ws.flux1.resize(ws.flux1.len().max(N * m), 0.0);
         ws.bad.resize(ws.bad.len().max(m), 0);
     }
+    if E::VELOCITY_BOUND {
+        ws.rlim.resize(ws.rlim.len().max(m), 0.0);
+        ws.vel.resize(ws.vel.len().max(3 * m), 0.0);
+    }
     let Workspace {
         uh,
         fr,
@@ -452,6 +529,8 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         ab,
         flux1,
         bad,
+        rlim,
+        vel,
     } = ws;
     let (uh, fr, fl, flux) = (&mut uh[..N * m], &mut fr[..N * m], &mut fl[..N * m], &mut flux[..N * m]);
     // The magnetic field, packed like the lines (it does not change during the step).
@@ -536,9 +615,54 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
             }
         })
     };
-    each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
-        nbad += !eos.admissible(&tentative(p, g)) as u32;
-    });
+    // A pressureless fluid's velocities are also bounded by those the update mixes: the
+    // velocities of lines 2 .. nl - 2 before the step, one division each.
+    let nk = (N - 1).min(3);
+    if E::VELOCITY_BOUND {
+        let vel = &mut vel[..nk * m];
+        each_cell(w, st, 2 * s, m - 2 * s, |p, g| {
+            for k in 0..nk {
+                vel[k * m + p] = u[off[k + 1] + g] / u[off[0] + g];
+            }
+        });
+    }
+    let vel = &vel[..];
+    let vrange = |p: usize| -> [(f64, f64); 3] {
+        std::array::from_fn(|j| {
+            let o = j.min(nk - 1) * m;
+            // SAFETY: p - s .. p + s lie in lines 2 .. nl - 2, filled above (nk * m entries).
+            unsafe {
+                range3(
+                    *vel.get_unchecked(o + p - s),
+                    *vel.get_unchecked(o + p),
+                    *vel.get_unchecked(o + p + s),
+                )
+            }
+        })
+    };
+    let ok = |p: usize, g: usize| -> bool {
+        let t = tentative(p, g);
+        let mut ok = eos.admissible(&t);
+        if E::VELOCITY_BOUND {
+            ok = ok && within(&t, &vrange(p));
+        }
+        ok
+    };
+    if E::VELOCITY_BOUND {
+        // Velocity bounds are often broken somewhere in a set of lines: mark at once.
+        let bad = &mut bad[..m];
+        bad[..3 * s].fill(0);
+        bad[m - 3 * s..].fill(0);
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+            let b = !ok(p, g);
+            bad[p] = b as u8;
+            nbad += b as u32;
+        });
+    } else {
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+            nbad += !ok(p, g) as u32;
+        });
+    }
     if nbad == 0 {
         for v in 0..N {
             let fx = &flux[v * m..(v + 1) * m];
@@ -548,18 +672,49 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         return;
     }
     let bad = &mut bad[..m];
-    bad.fill(0);
-    each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
-        bad[p] = !eos.admissible(&tentative(p, g)) as u8;
-    });
+    if !E::VELOCITY_BOUND {
+        bad.fill(0);
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+            bad[p] = !ok(p, g) as u8;
+        });
+    }
     // ... and a face next to a cell whose update is not admissible takes the first-order
     // flux of the initial state, which keeps density and pressure positive (for a freezing
     // speed of at least |v| + c_s and dt c / dx <= 1 each split flux u c +- F is an
     // admissible state times c, and the first-order update is a positive sum of them).
-    for p in 3 * s..m - 4 * s {
-        if bad[p] | bad[p + s] != 0 {
-            for v in 0..N {
-                flux[v * m + p] = flux1[v * m + p];
+    // A pressureless fluid keeps as much of the second-order correction on such a face as
+    // the bounds of both its cells allow (flux-corrected transport with the factors of
+    // [`zalesak_factor`]); a cell whose update broke its bounds then meets them, since
+    // both its faces take at most its own factor.
+    if E::VELOCITY_BOUND {
+        let rl = &mut rlim[..m];
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+            // Only the cells beside a face that is corrected need their factor.
+            if bad[p - s] | bad[p] | bad[p + s] == 0 {
+                return;
+            }
+            let fx = |f: &[f64], q: usize| -> [f64; N] { std::array::from_fn(|v| f[v * m + q]) };
+            let (f1r, f1l, f2r, f2l) = (fx(flux1, p), fx(flux1, p - s), fx(flux, p), fx(flux, p - s));
+            let u1: [f64; N] = std::array::from_fn(|v| u[off[v] + g] - dtdx * (f1r[v] - f1l[v]));
+            let ar: [f64; N] = std::array::from_fn(|v| f2r[v] - f1r[v]);
+            let al: [f64; N] = std::array::from_fn(|v| f2l[v] - f1l[v]);
+            rl[p] = zalesak_factor(&u1, &ar, &al, &vrange(p), dtdx);
+        });
+        for p in 3 * s..m - 4 * s {
+            if bad[p] | bad[p + s] != 0 {
+                let th = rl[p].min(rl[p + s]);
+                for v in 0..N {
+                    let f1 = flux1[v * m + p];
+                    flux[v * m + p] = f1 + th * (flux[v * m + p] - f1);
+                }
+            }
+        }
+    } else {
+        for p in 3 * s..m - 4 * s {
+            if bad[p] | bad[p + s] != 0 {
+                for v in 0..N {
+                    flux[v * m + p] = flux1[v * m + p];
+                }
             }
         }
     }
@@ -587,6 +742,48 @@ mod tests {
         assert_eq!(minmod(1.0, 3.0), 1.0);
         assert_eq!(moncen(1.0, 3.0), 2.0);
         assert_eq!(superbee(1.0, 3.0), 2.0);
+    }
+
+    #[test]
+    fn zalesak_factor_keeps_the_bounds() {
+        // Random first-order states inside their bounds and random corrections: the cell
+        // updated with R times the corrections on both faces meets every bound.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut r = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut limited = 0;
+        for _ in 0..10_000 {
+            let range: [(f64, f64); 3] = std::array::from_fn(|_| {
+                let a = 4.0 * r() - 2.0;
+                (a, a + 2.0 * r())
+            });
+            let rho = 0.1 + r();
+            let mut u1 = [rho, 0.0, 0.0, 0.0];
+            for k in 1..4 {
+                let (lo, hi) = range[k - 1];
+                u1[k] = rho * (lo + (hi - lo) * r());
+            }
+            let ar: [f64; 4] = std::array::from_fn(|_| r() - 0.5);
+            let al: [f64; 4] = std::array::from_fn(|_| r() - 0.5);
+            let dtdx = 0.8 * r();
+            let f = zalesak_factor(&u1, &ar, &al, &range, dtdx);
+            assert!((0.0..=1.0).contains(&f));
+            limited += (f < 1.0) as u32;
+            let t: [f64; 4] = std::array::from_fn(|v| u1[v] - dtdx * f * (ar[v] - al[v]));
+            assert!(t[0] >= 0.1 * u1[0] * (1.0 - 1e-12), "density {t:?}");
+            for k in 1..4 {
+                let (lo, hi) = range[k - 1];
+                let v = t[k] / t[0];
+                let tol = 1e-12 * (1.0 + lo.abs().max(hi.abs()));
+                assert!(v >= lo - tol && v <= hi + tol, "v {v} not in [{lo}, {hi}]");
+            }
+            assert!(within(&u1, &range));
+        }
+        assert!(limited > 1000, "the test should exercise the limiting: {limited}");
     }
 
     /// Linear advection of a smooth profile with dust at uniform velocity: exact shift after
