@@ -1406,7 +1406,7 @@ impl<'c> Sim<'c> {
                 &output::field_names(&self.setup.fluids),
                 &self.outputs,
             )
-            .map_err(|e| format!("writing '{}': {e}", idx.display()))
+            .map_err(|e| format!("writing '{}': {e}{}", idx.display(), output::storage_note(&idx)))
         } else {
             Ok(())
         };
@@ -1956,7 +1956,14 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
         let text = serde_json::to_string_pretty(&summary).unwrap();
         std::fs::write(&tmp, text + "\n")
             .and_then(|_| std::fs::rename(&tmp, &path))
-            .map_err(|e| RunError::Other(format!("writing '{}': {e}", path.display())))?;
+            .map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                RunError::Other(format!(
+                    "writing '{}': {e}{}",
+                    path.display(),
+                    output::storage_note(&path)
+                ))
+            })?;
     }
     Ok(summary)
 }

@@ -42,6 +42,8 @@ fn main() -> ExitCode {
         return ExitCode::from(1);
     };
     let world = universe.world();
+    // Dropped before `universe` (which finalises MPI), also on the early returns below.
+    let agreement = piernik_mpi::output::init_write_agreement(&world);
     let rank = world.rank();
     if world.size() > 1 {
         // A rank that panics takes the whole job down at once (the others would wait for
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
             }
         }
     };
+    drop(agreement);
     drop(world);
     drop(universe);
     ExitCode::from(code)

@@ -133,12 +133,57 @@ fn a_vanished_output_folder_ends_the_run_with_exit_1() {
         assert!(t0.elapsed().as_secs() < 60, "the run did not start");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    std::fs::remove_dir_all(&out).unwrap();
+    // The run keeps writing while the folder is removed: retry until it is gone.
+    while let Err(e) = std::fs::remove_dir_all(&out) {
+        assert!(t0.elapsed().as_secs() < 60, "cannot remove the output folder: {e}");
+    }
     let o = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "stderr: {err}");
-    assert!(err.contains(".sedov_00"), "names the file: {err}");
+    // The write that fails is the next output or, if the folder went between the two, the
+    // XDMF index beside it; either is named.
+    assert!(
+        err.contains(".sedov_00") || err.contains("sedov.xdmf'"),
+        "names the file: {err}"
+    );
     assert!(err.contains("no longer exists"), "{err}");
+}
+
+/// A write that fails on one rank only (the output folder vanishing between the ranks'
+/// opens does this) must not leave the other rank waiting inside HDF5 for ever: the rank
+/// that failed waits a bounded time for the others, then aborts the job with exit 1.
+#[test]
+fn a_write_failing_on_one_rank_alone_ends_the_job() {
+    let d = tmp();
+    let t0 = std::time::Instant::now();
+    let o = mpirun(2)
+        .env("PIERNIK_MPI_FAULT", "write:1:2")
+        .arg(problem("sedov"))
+        .arg("-q")
+        .arg("-o")
+        .arg(d.path())
+        .args(["--set", "domain.n=[64,64]", "--set", "domain.lo=[-0.5,-0.5]"])
+        .args(["--set", "domain.hi=[0.5,0.5]", "--set", "output.every=5"])
+        .args([
+            "--set",
+            "domain.boundary=[\"outflow\",\"outflow\"]",
+            "--set",
+            "time.t_end=0.05",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
+    assert!(t0.elapsed().as_secs() < 30, "took {:?}", t0.elapsed());
+    assert!(
+        err.contains("rank 1 could not write") && err.contains("sedov_0001.h5"),
+        "{err}"
+    );
+    assert!(err.contains("aborting all ranks"), "{err}");
+    // The output written before is complete.
+    let f0 = d.path().join("sedov_0000.h5");
+    assert_eq!(field(&f0, "gas_density").len(), 64 * 64);
+    assert!(!d.path().join("sedov_0001.h5").exists());
 }
 
 extern "C" {

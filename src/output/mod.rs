@@ -132,12 +132,18 @@ pub fn write_atomic(
     write: impl FnOnce(&Path) -> Result<(), RunError>,
 ) -> Result<(), RunError> {
     let tmp = temp_path(path);
-    let res = write(&tmp);
+    let res = if write_fault(comm.rank()) {
+        Err(RunError::Other(format!(
+            "writing '{}': PIERNIK_MPI_FAULT: rank {} fails this write alone, as asked",
+            tmp.display(),
+            comm.rank()
+        )))
+    } else {
+        write(&tmp)
+    };
     // Agree on success before the file is renamed into place.
-    let ok_local = res.is_ok() as i32;
-    let mut ok = 0i32;
-    comm.all_reduce_into(&ok_local, &mut ok, mpi::collective::SystemOperation::min());
-    if ok == 0 {
+    let ok = agree_on_write(comm, &res, path);
+    if !ok {
         if comm.rank() == 0 {
             let _ = std::fs::remove_file(&tmp);
         }
@@ -159,9 +165,113 @@ pub fn write_atomic(
     rank0_result(comm, renamed).map_err(RunError::Other)
 }
 
+/// How long a rank whose write failed waits for the others to agree on it (3 s under the
+/// fault injection of [`write_fault`]).
+fn agree_timeout() -> std::time::Duration {
+    std::time::Duration::from_secs(if write_fault_spec().is_some() { 3 } else { 60 })
+}
+
+/// Fault injection for the tests of the failure handling: `PIERNIK_MPI_FAULT=write:R:K`
+/// makes rank R fail its K-th collective write (counting from 1) on its own, before it
+/// takes part in creating the file, as when the output folder vanishes between the ranks'
+/// opens.
+fn write_fault_spec() -> Option<(i32, u64)> {
+    static SPEC: std::sync::OnceLock<Option<(i32, u64)>> = std::sync::OnceLock::new();
+    *SPEC.get_or_init(|| {
+        let v = std::env::var("PIERNIK_MPI_FAULT").ok()?;
+        let mut it = v.strip_prefix("write:")?.split(':');
+        Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))
+    })
+}
+
+/// Whether this write is the one [`write_fault_spec`] asks rank `rank` to fail.
+fn write_fault(rank: i32) -> bool {
+    static COUNT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let Some((r, k)) = write_fault_spec() else {
+        return false;
+    };
+    COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1 == k && r == rank
+}
+
+/// Whether the write `res` succeeded on every rank. A failure need not be collective: when
+/// the output folder is removed while a file is being created, MPI-IO can open the file on
+/// one rank and fail on another, and the rank that succeeded then waits inside HDF5 for a
+/// collective call the others never make. So the agreement is a non-blocking reduction; a
+/// rank whose write failed waits for it at most [`agree_timeout`] and otherwise prints its
+/// error and aborts the job (exit code 1) rather than hang.
+fn agree_on_write(comm: &SimpleCommunicator, res: &Result<(), RunError>, path: &Path) -> bool {
+    AGREE_COMM.with(|a| match &*a.borrow() {
+        Some(ac) if ac.size() == comm.size() => agree_on_write_in(ac, res, path),
+        _ => agree_on_write_in(comm, res, path),
+    })
+}
+
+thread_local! {
+    /// A communicator of its own for [`agree_on_write`], so that a rank that reaches the
+    /// agreement while another is still inside a collective call of the write cannot have
+    /// its reduction matched with that call.
+    static AGREE_COMM: std::cell::RefCell<Option<SimpleCommunicator>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Creates the communicator of the write agreement (collective; call once, early, with
+/// the communicator the run writes with). It is freed when the returned guard is dropped,
+/// which must happen before MPI is finalised.
+#[must_use]
+pub fn init_write_agreement(comm: &SimpleCommunicator) -> WriteAgreement {
+    let dup = comm.duplicate();
+    AGREE_COMM.with(|a| *a.borrow_mut() = Some(dup));
+    WriteAgreement(())
+}
+
+/// Keeps the communicator of [`init_write_agreement`]; frees it when dropped.
+pub struct WriteAgreement(());
+
+impl Drop for WriteAgreement {
+    fn drop(&mut self) {
+        AGREE_COMM.with(|a| a.borrow_mut().take());
+    }
+}
+
+fn agree_on_write_in(comm: &SimpleCommunicator, res: &Result<(), RunError>, path: &Path) -> bool {
+    let ok_local = res.is_ok() as i32;
+    let mut ok = 0i32;
+    mpi::request::scope(|sc| {
+        let mut req = comm.immediate_all_reduce_into(sc, &ok_local, &mut ok, mpi::collective::SystemOperation::min());
+        if res.is_ok() {
+            req.wait();
+            return;
+        }
+        let t0 = std::time::Instant::now();
+        loop {
+            match req.test() {
+                Ok(_) => return,
+                Err(r) => req = r,
+            }
+            if t0.elapsed() > agree_timeout() {
+                if let Err(e) = res {
+                    eprintln!("error: {e}{}", storage_note(path));
+                }
+                eprintln!(
+                    "error: rank {} could not write '{}' while the other ranks did not notice \
+                     within {} s; aborting all ranks",
+                    comm.rank(),
+                    path.display(),
+                    agree_timeout().as_secs()
+                );
+                // SAFETY: MPI is initialised; MPI_Abort does not return.
+                unsafe {
+                    mpi::ffi::MPI_Abort(mpi::ffi::RSMPI_COMM_WORLD, 1);
+                }
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+    });
+    ok != 0
+}
+
 /// What the file system says about the folder of `path` after a failed write: that it is
 /// gone, or how much room is left on it.
-fn storage_note(path: &Path) -> String {
+pub fn storage_note(path: &Path) -> String {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
