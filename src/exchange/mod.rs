@@ -16,6 +16,7 @@ pub mod particles;
 use mpi::request::scope;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
+use smallvec::SmallVec;
 
 use crate::mesh::{BlockGeom, Boundary, Decomposition, Domain};
 
@@ -257,14 +258,16 @@ impl GhostExchange {
         }
         let mut sent = 0u64;
         scope(|sc| {
-            let mut reqs = Vec::with_capacity(plan.recvs.len() + plan.sends.len());
+            // Request lists on the stack: no allocation per exchange (a block face has at
+            // most a few neighbour ranks per direction).
+            let mut reqs: SmallVec<[_; 8]> = SmallVec::new();
             for p in plan.recvs.iter_mut() {
                 reqs.push(
                     comm.process_at_rank(p.rank)
                         .immediate_receive_into_with_tag(sc, &mut p.buf[..], tag),
                 );
             }
-            let mut sreqs = Vec::with_capacity(plan.sends.len());
+            let mut sreqs: SmallVec<[_; 8]> = SmallVec::new();
             for p in plan.sends.iter() {
                 sent += p.buf.len() as u64;
                 sreqs.push(

@@ -7,6 +7,7 @@
 use mpi::request::scope;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
+use smallvec::SmallVec;
 
 use crate::mesh::{Decomposition, Domain};
 
@@ -105,14 +106,14 @@ impl Peers {
         let tag_d = 101;
         let (ranks, co, ci) = (&self.ranks, &self.counts_out, &mut self.counts_in);
         scope(|sc| {
-            let mut reqs = Vec::with_capacity(2 * n);
+            let mut reqs: SmallVec<[_; 16]> = SmallVec::new();
             for (c, &r) in ci.iter_mut().zip(ranks) {
                 reqs.push(
                     comm.process_at_rank(r as i32)
                         .immediate_receive_into_with_tag(sc, c, tag_n),
                 );
             }
-            let mut sreqs = Vec::with_capacity(n);
+            let mut sreqs: SmallVec<[_; 16]> = SmallVec::new();
             for (c, &r) in co.iter().zip(ranks) {
                 sreqs.push(comm.process_at_rank(r as i32).immediate_send_with_tag(sc, c, tag_n));
             }
@@ -128,7 +129,7 @@ impl Peers {
         }
         let mut sent = 0u64;
         scope(|sc| {
-            let mut reqs = Vec::with_capacity(n);
+            let mut reqs: SmallVec<[_; 16]> = SmallVec::new();
             for (b, &r) in inp.iter_mut().zip(ranks) {
                 if !b.is_empty() {
                     reqs.push(
@@ -137,7 +138,7 @@ impl Peers {
                     );
                 }
             }
-            let mut sreqs = Vec::with_capacity(n);
+            let mut sreqs: SmallVec<[_; 16]> = SmallVec::new();
             for (b, &r) in out.iter().zip(ranks) {
                 if !b.is_empty() {
                     sent += b.len() as u64;
