@@ -419,13 +419,18 @@ fn signals_wall_limit_and_stop_file_end_with_a_checkpoint() {
         assert!(t0.elapsed() < Duration::from_secs(30), "msg not read");
         std::thread::sleep(Duration::from_millis(20));
     }
+    // `dump` wrote a checkpoint and the run went on.
+    while checkpoints(&out, "sedov").is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(30), "dump wrote no checkpoint");
+        std::thread::sleep(Duration::from_millis(20));
+    }
     std::thread::sleep(Duration::from_millis(300));
     std::fs::write(out.join("msg"), "stop\n").unwrap();
     let o = child.wait_with_output().unwrap();
-    assert!(
-        checkpoints(&out, "sedov").len() >= 2,
-        "dump and stop each wrote a checkpoint"
-    );
+    // The stop writes a checkpoint of its own unless the state it stops at is the one the
+    // dump wrote (the step after the dump not yet done or redone); either is named and
+    // continues the run.
+    assert!(!checkpoints(&out, "sedov").is_empty());
     check_stopped_and_continue(o, &out, "stop_file", &reference);
 }
 
