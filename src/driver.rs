@@ -1657,10 +1657,7 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
     let mut write_wall = sim.io_s;
     // Fault injection for the tests of the failure handling: PIERNIK_MPI_FAULT=panic:R:S
     // makes rank R panic before step S.
-    let fault: Option<(i32, u64)> = std::env::var("PIERNIK_MPI_FAULT").ok().and_then(|v| {
-        let mut it = v.strip_prefix("panic:")?.split(':');
-        Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))
-    });
+    let fault = output::fault_spec("panic");
     loop {
         if fault == Some((rank, sim.step)) {
             panic!("PIERNIK_MPI_FAULT: rank {rank} stops at step {} as asked", sim.step);

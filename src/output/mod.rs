@@ -177,11 +177,16 @@ fn agree_timeout() -> std::time::Duration {
 /// opens.
 fn write_fault_spec() -> Option<(i32, u64)> {
     static SPEC: std::sync::OnceLock<Option<(i32, u64)>> = std::sync::OnceLock::new();
-    *SPEC.get_or_init(|| {
-        let v = std::env::var("PIERNIK_MPI_FAULT").ok()?;
-        let mut it = v.strip_prefix("write:")?.split(':');
-        Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))
-    })
+    *SPEC.get_or_init(|| fault_spec("write"))
+}
+
+/// The fault injection `PIERNIK_MPI_FAULT=KIND:RANK:N` of the failure tests, as (RANK, N)
+/// when it is set and of this `kind` (`panic`: rank RANK panics before step N; `write`: see
+/// [`write_fault_spec`]).
+pub fn fault_spec(kind: &str) -> Option<(i32, u64)> {
+    let v = std::env::var("PIERNIK_MPI_FAULT").ok()?;
+    let mut it = v.strip_prefix(kind)?.strip_prefix(':')?.split(':');
+    Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))
 }
 
 /// Whether this write is the one [`write_fault_spec`] asks rank `rank` to fail.
