@@ -19,7 +19,8 @@ use crate::output::{self, xdmf, OutputMeta};
 use crate::particles::backreaction as br;
 use crate::particles::kernel::Stencil1;
 use crate::particles::push::{
-    drift, kick_block, kick_drift_block, max_speeds, owner_block, place, step_limit, KickPar, KickScratch, Place,
+    drift, kick_block, kick_drift_block, kick_drift_block_from, max_speeds, owner_block, place, step_limit, KickPar,
+    KickScratch, Place,
 };
 use crate::particles::sticking::{stick_cells, Halo, StickWork, Sticking};
 use crate::particles::{Particle, Particles, RECORD};
@@ -324,6 +325,16 @@ pub struct RunState {
     pub checkpoints_step: Option<u64>,
 }
 
+/// Fault injection for the tests of the redo: with `PIERNIK_MPI_FAULT=redo:R:S` rank `R`
+/// reports, once, twice the Courant number that step `S` reached, so that the step is redone
+/// with a smaller dt.
+fn redo_fault(rank: usize, step: u64) -> bool {
+    static SPEC: std::sync::OnceLock<Option<(i32, u64)>> = std::sync::OnceLock::new();
+    static FIRED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    *SPEC.get_or_init(|| output::fault_spec("redo")) == Some((rank as i32, step))
+        && !FIRED.swap(true, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// The state before a step, kept so that a step that failed can be redone with a smaller dt.
 #[derive(Default)]
 struct Snapshot {
@@ -335,19 +346,31 @@ struct Snapshot {
     run: RunState,
     floors: Vec<FloorCount>,
     vmax: Vec<f64>,
+    /// Whether the step after the last save keeps the particles itself: `parts` then holds
+    /// their positions and velocities (as [`Sim::advance_keeping`] leaves them) and the
+    /// lists' logs the rest; otherwise `parts` is a whole copy.
+    logged: bool,
 }
 
 impl Snapshot {
-    /// Copies the state of `sim` (reusing the buffers of the previous copy).
-    fn save(&mut self, sim: &Sim) {
+    /// Copies the state of `sim` (reusing the buffers of the previous copy). The particles
+    /// are copied here only if the step cannot keep them itself ([`Sim::keeps_particles`]):
+    /// otherwise [`Sim::advance_keeping`] leaves them in [`Snapshot::parts`] as it moves them.
+    fn save(&mut self, sim: &mut Sim) {
         self.u.resize_with(sim.blocks.len(), Vec::new);
         for (a, b) in self.u.iter_mut().zip(&sim.blocks) {
             a.clone_from(&b.u);
         }
-        if let Some(ps) = &sim.parts {
+        self.logged = sim.keeps_particles();
+        if let Some(ps) = &mut sim.parts {
             self.parts.resize_with(ps.blocks.len(), Particles::default);
-            for (a, b) in self.parts.iter_mut().zip(&ps.blocks) {
-                copy_particles(a, b);
+            for b in ps.blocks.iter_mut() {
+                b.stop_log();
+            }
+            if !self.logged {
+                for (a, b) in self.parts.iter_mut().zip(&ps.blocks) {
+                    a.copy_from(b);
+                }
             }
             self.counters = (ps.lost, ps.pushes, ps.merges, ps.stick_rounds);
         }
@@ -364,8 +387,21 @@ impl Snapshot {
             b.u.copy_from_slice(a);
         }
         if let Some(ps) = sim.parts.as_mut() {
+            let active = sim.setup.dom.active;
             for (a, b) in self.parts.iter().zip(ps.blocks.iter_mut()) {
-                copy_particles(b, a);
+                if self.logged {
+                    b.undo_log();
+                    for q in 0..3 {
+                        if active[q] {
+                            b.x[q].clone_from(&a.x[q]);
+                        }
+                        b.v[q].clone_from(&a.v[q]);
+                    }
+                    b.invalidate();
+                    assert_eq!(b.x[0].len(), b.len(), "restored particle arrays differ in length");
+                } else {
+                    b.copy_from(a);
+                }
             }
             (ps.lost, ps.pushes, ps.merges, ps.stick_rounds) = self.counters;
             ps.stray = 0;
@@ -376,20 +412,6 @@ impl Snapshot {
         sim.floors.clone_from(&self.floors);
         sim.vmax.clone_from(&self.vmax);
     }
-}
-
-/// Copies the particles of `src` into `dst` (buffers reused); what `dst` knew of its kicks is
-/// forgotten.
-fn copy_particles(dst: &mut Particles, src: &Particles) {
-    dst.id.clone_from(&src.id);
-    dst.mass.clone_from(&src.mass);
-    for q in 0..3 {
-        dst.x[q].clone_from(&src.x[q]);
-        dst.v[q].clone_from(&src.v[q]);
-    }
-    dst.monomers.clone_from(&src.monomers);
-    dst.rg.clone_from(&src.rg);
-    dst.invalidate();
 }
 
 /// The particle state of this rank and what moving it needs.
@@ -624,6 +646,30 @@ impl<'c> Sim<'c> {
     /// Advances every block by one split step of `dt`: sweeps x-y-z on even steps, z-y-x on
     /// odd ones, each after the exchange of the ghosts it needs.
     pub fn advance(&mut self, dt: f64) {
+        self.advance_keeping(dt, None);
+    }
+
+    /// Whether [`Sim::advance_keeping`] can keep the particles of the step's start as it
+    /// moves them: the opening kick and drift fused (no back-reaction), and the step changes
+    /// the particle lists only by migration and the sort by cell, which their logs take back
+    /// (no collisions).
+    fn keeps_particles(&self) -> bool {
+        self.parts
+            .as_ref()
+            .is_some_and(|p| !p.backreaction && p.sticking.is_none())
+    }
+
+    /// Whether this step sorts the particles by cell (every 16th).
+    fn sorts_particles(&self) -> bool {
+        self.step.is_multiple_of(16)
+    }
+
+    /// [`Sim::advance`], and with `keep` (when [`Sim::keeps_particles`]) the positions and
+    /// velocities of the step's start left in `keep` (one per local block, the buffers
+    /// reused) and the changes to the lists logged ([`Particles::start_log`]): the opening
+    /// kick and drift write the moved particles into the buffers of `keep` swapped in, so
+    /// that the state a redo of the step needs costs no copy of its own.
+    fn advance_keeping(&mut self, dt: f64, keep: Option<&mut Vec<Particles>>) {
         // Particles: first half kick with the gas at t (its ghosts are current from the end
         // of the previous step), drift, and hand-over of those that left their block.
         if self.parts.is_some() {
@@ -640,12 +686,31 @@ impl<'c> Sim<'c> {
             } else {
                 // Kick (the gas at the particles kept from the closing kick) and drift in one.
                 let ps = self.parts.as_mut().unwrap();
-                for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
-                    kick_drift_block(&self.setup.dom, b, p, &ps.par, 0.5 * dt, dt, &mut ps.vel);
+                let dom = &self.setup.dom;
+                match keep {
+                    Some(old) => {
+                        old.resize_with(ps.blocks.len(), Particles::default);
+                        for ((b, p), o) in self.blocks.iter().zip(ps.blocks.iter_mut()).zip(old.iter_mut()) {
+                            for q in 0..3 {
+                                if dom.active[q] {
+                                    std::mem::swap(&mut p.x[q], &mut o.x[q]);
+                                }
+                                std::mem::swap(&mut p.v[q], &mut o.v[q]);
+                            }
+                            std::mem::swap(&mut p.cache, &mut o.cache);
+                            kick_drift_block_from(dom, b, o, p, &ps.par, 0.5 * dt, dt, &mut ps.vel);
+                            p.start_log();
+                        }
+                    }
+                    None => {
+                        for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+                            kick_drift_block(dom, b, p, &ps.par, 0.5 * dt, dt, &mut ps.vel);
+                        }
+                    }
                 }
             }
             self.migrate();
-            if self.step.is_multiple_of(16) {
+            if self.sorts_particles() {
                 self.sort_particles_by_cell();
             }
         }
@@ -1270,6 +1335,10 @@ impl<'c> Sim<'c> {
             inv(dt_fluid),
         ]);
         local[4..nfix].copy_from_slice(&req.words());
+        if redo_fault(self.rank, self.step) {
+            // Twice the Courant number of the step just done: it is redone.
+            local[3] *= 2.0;
+        }
         self.comm
             .all_reduce_into(&local[..], &mut global[..], SystemOperation::max());
         self.red_local = local;
@@ -1786,11 +1855,15 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
             dt = target - sim.t;
             land = true;
         }
-        if let Some(snap) = snapshot.as_mut() {
-            snap.save(&sim);
-        }
         let t_step = Instant::now();
-        sim.advance(dt);
+        match snapshot.as_mut() {
+            Some(snap) => {
+                snap.save(&mut sim);
+                let keep = snap.logged.then_some(&mut snap.parts);
+                sim.advance_keeping(dt, keep);
+            }
+            None => sim.advance(dt),
+        }
         step_wall = t_step.elapsed().as_secs_f64();
         sim.run.dt_last = dt;
         sim.t = if land { target } else { sim.t + dt };

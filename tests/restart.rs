@@ -457,6 +457,62 @@ fn a_step_that_breaks_the_cfl_limit_is_redone() {
 }
 
 #[test]
+fn a_redone_step_puts_the_particles_back_exactly() {
+    // PIERNIK_MPI_FAULT=redo:R:S makes rank R report twice the Courant number of step S, so
+    // the step is redone from the state kept before it. Without collisions the particles are
+    // kept by their positions and velocities and a log of the migration (blocks handing
+    // particles on) and of the sort by cell (step 17 sorts); with them, by a whole copy.
+    // Either way the redone run must give the same bits on every decomposition: a particle
+    // put back wrongly would show.
+    for (sticking, step) in [("none", 5), ("none", 17), ("radius", 5)] {
+        let mut first: Option<(PathBuf, tempfile::TempDir)> = None;
+        for (ranks, blocks) in [(1, "[1,1]"), (2, "[2,2]"), (2, "[4,1]")] {
+            let d = tmp();
+            let sets = [
+                format!("particles.sticking.mode=\"{sticking}\""),
+                format!("domain.blocks={blocks}"),
+                "particles.init.count=4000".into(),
+                "time.max_steps=24".into(),
+                "output.every=8".into(),
+            ];
+            let o = mpirun(ranks)
+                .env("PIERNIK_MPI_FAULT", format!("redo:{}:{step}", ranks - 1))
+                .arg(problem("dust_in_gas"))
+                .arg("-q")
+                .arg("-o")
+                .arg(d.path())
+                .args(sets.iter().flat_map(|s| ["--set", s.as_str()]))
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            let what = format!("sticking {sticking}, redo of step {step}, {ranks} ranks, blocks {blocks}");
+            assert!(o.status.success(), "{what}: {err}");
+            assert!(
+                err.contains(&format!("step {step} reached Courant number")),
+                "{what}: {err}"
+            );
+            assert_eq!(summary(d.path())["retries"], 1, "{what}");
+            let last = out_file(d.path(), "dust_in_gas", 3);
+            let parts = read_parts(&last);
+            if sticking == "none" {
+                assert_eq!(
+                    parts.id,
+                    (0..4000).collect::<Vec<u64>>(),
+                    "{what}: particles lost or doubled"
+                );
+            }
+            match &first {
+                None => first = Some((last, d)),
+                Some((f, _)) => {
+                    assert_parts_bitwise(&read_parts(f), &parts, &what);
+                    assert_bitwise(f, &last, &what);
+                }
+            }
+        }
+    }
+}
+
+#[test]
 fn a_step_that_no_smaller_dt_cures_ends_with_exit_3() {
     // Two cold streams colliding at Mach 1e8: the thermal energy is 1e-16 of the kinetic
     // one, and the pressure of a cell next to the outflow face comes out negative by

@@ -97,10 +97,28 @@ pub struct Particles {
     /// `stays_valid`).
     stay: Vec<u8>,
     stays_valid: bool,
+    /// The changes to the list since [`Particles::start_log`] (while `logging`), for
+    /// [`Particles::undo_log`]; `log_broken` if a change that is not logged happened.
+    log: Vec<Change>,
+    log_perm: Vec<usize>,
+    logging: bool,
+    log_broken: bool,
     /// Scratch of [`Particles::sort_by_keys`].
     sort_f: Vec<f64>,
     sort_u: Vec<u64>,
     sort_count: Vec<usize>,
+}
+
+/// A logged change to a particle list: what [`Particles::undo_log`] takes back.
+#[derive(Debug, Clone, Copy)]
+enum Change {
+    /// Particle `at` was removed by [`Particles::swap_remove`] (the last one moved there).
+    Removed { at: usize, p: Particle },
+    /// A particle was appended by [`Particles::push`].
+    Pushed,
+    /// The list was reordered by [`Particles::sort_by_keys`]: the permutation (new position
+    /// k held old particle perm[k]) is `log_perm[at..at + len]`.
+    Sorted { at: usize, len: usize },
 }
 
 /// What the closing kick of a step computed for its block, reused until the particles or the
@@ -127,7 +145,8 @@ pub struct KickCache {
     /// Epstein: the stopping time of each particle.
     pub ts: Vec<f64>,
     /// Largest |v_d| per dimension (0 along inactive ones) after the kick, and whether every
-    /// position and velocity was finite.
+    /// velocity and position was finite (the CIC kicks of 2D runs skip z, which no step
+    /// changes).
     pub speeds: ([f64; 3], bool),
 }
 
@@ -174,9 +193,95 @@ impl Particles {
         &mut self.stay
     }
 
+    /// Makes `self` a copy of the particles of `src` (buffers reused); what `self` knew of
+    /// its kicks and drift is forgotten.
+    pub fn copy_from(&mut self, src: &Particles) {
+        self.id.clone_from(&src.id);
+        self.mass.clone_from(&src.mass);
+        for q in 0..3 {
+            self.x[q].clone_from(&src.x[q]);
+            self.v[q].clone_from(&src.v[q]);
+        }
+        self.monomers.clone_from(&src.monomers);
+        self.rg.clone_from(&src.rg);
+        self.invalidate();
+        self.unlogged_change();
+    }
+
+    /// Starts logging the additions, removals and reorderings of particles
+    /// ([`Particles::push`], [`Particles::swap_remove`], [`Particles::sort_by_keys`]) so that
+    /// [`Particles::undo_log`] can take them back: a step that must be restorable then needs a
+    /// copy of the positions and velocities only, not of the whole list. Any other change to
+    /// the list ([`Particles::set`], [`Particles::truncate`], [`Particles::copy_from`]) while
+    /// logging makes the log unusable.
+    pub fn start_log(&mut self) {
+        self.log.clear();
+        self.log_perm.clear();
+        self.logging = true;
+        self.log_broken = false;
+    }
+
+    /// Stops logging (the log is dropped).
+    pub fn stop_log(&mut self) {
+        self.log.clear();
+        self.log_perm.clear();
+        self.logging = false;
+        self.log_broken = false;
+    }
+
+    /// Takes back the logged changes, newest first: ids, masses, monomer counts, radii of
+    /// gyration and the positions along inactive dimensions are then those of the list at
+    /// [`Particles::start_log`], in its order (positions along active dimensions and velocities
+    /// are whatever the undone changes leave; the caller restores them from its copy). Logging
+    /// stops.
+    ///
+    /// # Panics
+    /// If a change that is not logged happened since [`Particles::start_log`].
+    pub fn undo_log(&mut self) {
+        assert!(
+            self.logging && !self.log_broken,
+            "particle list changed without a log since the start of the step: it cannot be restored"
+        );
+        let log = std::mem::take(&mut self.log);
+        self.logging = false;
+        for c in log.iter().rev() {
+            match *c {
+                Change::Pushed => self.truncate(self.len() - 1),
+                Change::Sorted { at, len } => {
+                    let perm = std::mem::take(&mut self.log_perm);
+                    self.permute(&perm[at..at + len], true);
+                    self.log_perm = perm;
+                }
+                Change::Removed { at, p } => {
+                    if at < self.len() {
+                        let moved = self.get(at);
+                        self.push(&moved);
+                        self.set(at, &p);
+                    } else {
+                        self.push(&p);
+                    }
+                }
+            }
+        }
+        self.log = log;
+        self.log.clear();
+        self.log_perm.clear();
+    }
+
+    /// Marks the log unusable if one is kept (a change it cannot take back).
+    #[inline]
+    fn unlogged_change(&mut self) {
+        if self.logging {
+            self.log_broken = true;
+        }
+    }
+
     /// Appends a particle.
     pub fn push(&mut self, p: &Particle) {
         self.invalidate();
+        if self.logging {
+            self.log.push(Change::Pushed);
+        }
         self.id.push(p.id);
         self.mass.push(p.mass);
         for q in 0..3 {
@@ -202,6 +307,7 @@ impl Particles {
     /// Overwrites particle `i` with `p`.
     pub fn set(&mut self, i: usize, p: &Particle) {
         self.invalidate();
+        self.unlogged_change();
         self.id[i] = p.id;
         self.mass[i] = p.mass;
         for q in 0..3 {
@@ -215,6 +321,7 @@ impl Particles {
     /// Keeps the first `n` particles.
     pub fn truncate(&mut self, n: usize) {
         self.invalidate();
+        self.unlogged_change();
         self.id.truncate(n);
         self.mass.truncate(n);
         for q in 0..3 {
@@ -230,6 +337,10 @@ impl Particles {
         // The stay flags follow the particles (migration removes particles while it walks
         // them); the kick cache is forgotten.
         self.cache.valid = false;
+        if self.logging {
+            let p = self.get(i);
+            self.log.push(Change::Removed { at: i, p });
+        }
         if self.stays_valid {
             self.stay.swap_remove(i);
         }
@@ -280,22 +391,37 @@ impl Particles {
             scratch.extend(0..n);
             scratch.sort_unstable_by_key(|&i| (keys[i], self.id[i]));
         }
-        fn apply<T: Copy>(v: &mut [T], perm: &[usize], old: &mut Vec<T>) {
+        if self.logging {
+            let at = self.log_perm.len();
+            self.log_perm.extend_from_slice(scratch);
+            self.log.push(Change::Sorted { at, len: n });
+        }
+        self.permute(scratch, false);
+    }
+
+    /// Reorders every array by `perm`: new position k takes old particle perm[k], or with
+    /// `inverse` old position perm[k] goes back to k's particle (the undoing of the first).
+    fn permute(&mut self, perm: &[usize], inverse: bool) {
+        fn apply<T: Copy>(v: &mut [T], perm: &[usize], inverse: bool, old: &mut Vec<T>) {
             old.clear();
             old.extend_from_slice(v);
             for (k, &i) in perm.iter().enumerate() {
-                v[k] = old[i];
+                if inverse {
+                    v[i] = old[k];
+                } else {
+                    v[k] = old[i];
+                }
             }
         }
         let (sf, su) = (&mut self.sort_f, &mut self.sort_u);
-        apply(&mut self.id, scratch, su);
-        apply(&mut self.mass, scratch, sf);
+        apply(&mut self.id, perm, inverse, su);
+        apply(&mut self.mass, perm, inverse, sf);
         for q in 0..3 {
-            apply(&mut self.x[q], scratch, sf);
-            apply(&mut self.v[q], scratch, sf);
+            apply(&mut self.x[q], perm, inverse, sf);
+            apply(&mut self.v[q], perm, inverse, sf);
         }
-        apply(&mut self.monomers, scratch, su);
-        apply(&mut self.rg, scratch, sf);
+        apply(&mut self.monomers, perm, inverse, su);
+        apply(&mut self.rg, perm, inverse, sf);
     }
 }
 

@@ -4,7 +4,7 @@
 
 use super::drag::{epstein, kick, KickFactors};
 use super::kernel::{Stencil1, FLAT};
-use super::{DragLaw, Kernel, Particles};
+use super::{DragLaw, Kernel, KickCache, Particles};
 use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
 use crate::mesh::{Boundary, Decomposition, Domain};
@@ -224,9 +224,10 @@ fn kick_cic<const D3: bool>(
             for q in 0..3 {
                 note_speed(&mut r[q], vn[q]);
             }
+            // (z of a 2D run, never moved, is not read: one array less to stream.)
             ok &= x0[i].is_finite()
                 && x1[i].is_finite()
-                && x2[i].is_finite()
+                && (!D3 || x2[i].is_finite())
                 && vn[0].is_finite()
                 && vn[1].is_finite()
                 && vn[2].is_finite();
@@ -373,33 +374,124 @@ impl Keep {
     }
 }
 
-/// Kicks one velocity component of all particles with `kick(v, i)` and, along an active
-/// dimension, drifts them by `dt` and clears the stay flag of those that may have left.
-#[inline(always)]
-fn kick_drift_dim<K: Fn(f64, usize) -> f64>(
-    v: &mut [f64],
-    xk: Option<(&mut [f64], Keep)>,
-    stay: &mut [u8],
+/// One velocity component of all particles kicked with `kick(v, i)` and, along an active
+/// dimension, drifted by `dt`, with the stay flag cleared for those that may have left: in
+/// place ([`InPlace`]) or from the arrays of the step's start into others ([`Into`]).
+trait DimPass {
+    fn run<K: Fn(f64, usize) -> f64>(self, kick: K);
+}
+
+/// [`DimPass`] on the arrays themselves.
+struct InPlace<'a> {
+    v: &'a mut [f64],
+    xk: Option<(&'a mut [f64], Keep)>,
+    stay: &'a mut [u8],
     dt: f64,
-    kick: K,
+}
+
+impl DimPass for InPlace<'_> {
+    #[inline(always)]
+    fn run<K: Fn(f64, usize) -> f64>(self, kick: K) {
+        let (v, dt) = (self.v, self.dt);
+        let n = v.len();
+        match self.xk {
+            Some((x, keep)) => {
+                let (x, stay) = (&mut x[..n], &mut self.stay[..n]);
+                for i in 0..n {
+                    let vi = kick(v[i], i);
+                    v[i] = vi;
+                    let xi = x[i] + vi * dt;
+                    x[i] = xi;
+                    stay[i] &= keep.holds(xi) as u8;
+                }
+            }
+            None => {
+                for (i, vi) in v.iter_mut().enumerate() {
+                    *vi = kick(*vi, i);
+                }
+            }
+        }
+    }
+}
+
+/// [`DimPass`] from the velocities (`v0`) and positions (`x0`) of the step's start, which
+/// stay as they were, into `v` and `x` (of the same length).
+struct Into<'a> {
+    v0: &'a [f64],
+    v: &'a mut [f64],
+    xk: Option<(&'a [f64], &'a mut [f64], Keep)>,
+    stay: &'a mut [u8],
+    dt: f64,
+}
+
+impl DimPass for Into<'_> {
+    #[inline(always)]
+    fn run<K: Fn(f64, usize) -> f64>(self, kick: K) {
+        let (v0, v, dt) = (self.v0, self.v, self.dt);
+        let n = v0.len();
+        let v = &mut v[..n];
+        match self.xk {
+            Some((x0, x, keep)) => {
+                let (x0, x, stay) = (&x0[..n], &mut x[..n], &mut self.stay[..n]);
+                for i in 0..n {
+                    let vi = kick(v0[i], i);
+                    v[i] = vi;
+                    let xi = x0[i] + vi * dt;
+                    x[i] = xi;
+                    stay[i] &= keep.holds(xi) as u8;
+                }
+            }
+            None => {
+                for i in 0..n {
+                    v[i] = kick(v0[i], i);
+                }
+            }
+        }
+    }
+}
+
+/// The opening kick of component `q` with `pass`: the gas at the particles from `cache` when
+/// `cached` (see [`kick_drift_block`]).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn opening_kick<D: DimPass>(
+    pass: D,
+    n: usize,
+    q: usize,
+    par: &KickPar,
+    drag: bool,
+    cached: bool,
+    cache: &KickCache,
+    h: f64,
 ) {
-    let n = v.len();
-    match xk {
-        Some((x, keep)) => {
-            let (x, stay) = (&mut x[..n], &mut stay[..n]);
-            for i in 0..n {
-                let vi = kick(v[i], i);
-                v[i] = vi;
-                let xi = x[i] + vi * dt;
-                x[i] = xi;
-                stay[i] &= keep.holds(xi) as u8;
-            }
+    if !drag {
+        let ah = par.accel[q] * h;
+        pass.run(|v, _| v + ah);
+    } else if !cached {
+        pass.run(|v, _| v);
+    } else if par.law == DragLaw::Constant {
+        let fac = KickFactors::new(h, par.t_stop);
+        let t = &cache.u[q][..n];
+        if fac.is_short() {
+            pass.run(|v, i| fac.apply_short(v, t[i]));
+        } else {
+            pass.run(|v, i| fac.apply_long(v, t[i]));
         }
-        None => {
-            for (i, vi) in v.iter_mut().enumerate() {
-                *vi = kick(*vi, i);
-            }
-        }
+    } else {
+        let (u, ts) = (&cache.u[q][..n], &cache.ts[..n]);
+        let a = par.accel[q];
+        pass.run(|v, i| kick(v, u[i], a, ts[i], h));
+    }
+}
+
+/// The bounds of the positions that stay in block `g` along dimension `q`.
+fn keep_of(dom: &Domain, g: &crate::mesh::BlockGeom, q: usize) -> Keep {
+    Keep {
+        lo: dom.lo[q],
+        hi: dom.hi[q],
+        dx: dom.dx[q],
+        c0: g.off[q] as f64,
+        c1: (g.off[q] + g.n[q]) as f64,
     }
 }
 
@@ -423,40 +515,71 @@ pub fn kick_drift_block(
     if drag && !cached {
         kick_block(dom, b, p, par, h, vel);
     }
-    let g = &b.geom;
     p.cache.valid = false;
     p.stay_flags();
+    let n = p.len();
     let Particles { x, v, cache, stay, .. } = p;
     for q in 0..3 {
-        let xk = dom.active[q].then(|| {
-            let keep = Keep {
-                lo: dom.lo[q],
-                hi: dom.hi[q],
-                dx: dom.dx[q],
-                c0: g.off[q] as f64,
-                c1: (g.off[q] + g.n[q]) as f64,
-            };
-            (&mut x[q][..], keep)
-        });
-        let (vq, s) = (&mut v[q][..], &mut stay[..]);
-        if !drag {
-            let ah = par.accel[q] * h;
-            kick_drift_dim(vq, xk, s, dt, |v, _| v + ah);
-        } else if !cached {
-            kick_drift_dim(vq, xk, s, dt, |v, _| v);
-        } else if par.law == DragLaw::Constant {
-            let fac = KickFactors::new(h, par.t_stop);
-            let t = &cache.u[q][..vq.len()];
-            if fac.is_short() {
-                kick_drift_dim(vq, xk, s, dt, |v, i| fac.apply_short(v, t[i]));
-            } else {
-                kick_drift_dim(vq, xk, s, dt, |v, i| fac.apply_long(v, t[i]));
+        let xk = dom.active[q].then(|| (&mut x[q][..], keep_of(dom, &b.geom, q)));
+        let pass = InPlace {
+            v: &mut v[q][..],
+            xk,
+            stay: &mut stay[..],
+            dt,
+        };
+        opening_kick(pass, n, q, par, drag, cached, cache, h);
+    }
+}
+
+/// [`kick_drift_block`] out of place: the positions along active dimensions and the
+/// velocities of `old` (a copy of them, in the order of `p`, and its [`super::KickCache`])
+/// kicked and drifted into `p`, with `old` left as it was; the other arrays of `p` are kept.
+/// A step that must be restorable keeps the particles of its start this way without copying
+/// them: what the step changes is written once, into other buffers, and the rest is restored
+/// from the log of the list's changes ([`Particles::undo_log`]). The same numbers as
+/// [`kick_drift_block`], to the last bit.
+#[allow(clippy::too_many_arguments)]
+pub fn kick_drift_block_from(
+    dom: &Domain,
+    b: &Block,
+    old: &Particles,
+    p: &mut Particles,
+    par: &KickPar,
+    h: f64,
+    dt: f64,
+    vel: &mut KickScratch,
+) {
+    let n = p.len();
+    let drag = par.gas.is_some() && par.law != DragLaw::None;
+    if drag && !old.cache.valid {
+        // The gas must be interpolated first, which kicks in place: on a copy.
+        for q in 0..3 {
+            if dom.active[q] {
+                p.x[q].clone_from(&old.x[q]);
             }
-        } else {
-            let (u, ts) = (&cache.u[q][..vq.len()], &cache.ts[..vq.len()]);
-            let a = par.accel[q];
-            kick_drift_dim(vq, xk, s, dt, |v, i| kick(v, u[i], a, ts[i], h));
+            p.v[q].clone_from(&old.v[q]);
         }
+        p.invalidate();
+        kick_drift_block(dom, b, p, par, h, dt, vel);
+        return;
+    }
+    p.invalidate();
+    p.stay_flags();
+    let Particles { x, v, stay, .. } = p;
+    for q in 0..3 {
+        v[q].resize(n, 0.0);
+        let xk = dom.active[q].then(|| {
+            x[q].resize(n, 0.0);
+            (&old.x[q][..n], &mut x[q][..], keep_of(dom, &b.geom, q))
+        });
+        let pass = Into {
+            v0: &old.v[q][..n],
+            v: &mut v[q][..],
+            xk,
+            stay: &mut stay[..],
+            dt,
+        };
+        opening_kick(pass, n, q, par, drag, drag, &old.cache, h);
     }
 }
 

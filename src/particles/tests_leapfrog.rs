@@ -178,3 +178,121 @@ fn leapfrog_second_order_with_smooth_drag_force() {
         assert!(e[0].0 < 2e-2 && e[4].0 < 2e-5, "{kernel:?}: errors {e:?}");
     }
 }
+
+/// `n` particles spread over the block's cells (a deterministic sequence), ids 0..n.
+fn spread(n: usize) -> Particles {
+    let mut p = Particles::default();
+    for k in 0..n {
+        let f = |s: f64| (k as f64 * s).fract();
+        p.push(&Particle {
+            id: k as u64,
+            mass: 1.0 + f(0.37),
+            x: [0.02 + 0.96 * f(0.618_033_988_7), 0.02 + 0.96 * f(0.754_877_666_2), 0.5],
+            v: [f(0.1) - 0.5, f(0.23) - 0.5, f(0.41) - 0.5],
+            monomers: 1 + k as u64 % 3,
+            rg: f(0.77),
+        });
+    }
+    p
+}
+
+/// The arrays of `p` as bits, in order.
+fn bits(p: &Particles) -> Vec<Vec<u64>> {
+    let mut a = vec![p.id.clone(), p.monomers.clone()];
+    for q in 0..3 {
+        a.push(p.x[q].iter().map(|x| x.to_bits()).collect());
+        a.push(p.v[q].iter().map(|x| x.to_bits()).collect());
+    }
+    a.push(p.mass.iter().map(|x| x.to_bits()).collect());
+    a.push(p.rg.iter().map(|x| x.to_bits()).collect());
+    a
+}
+
+#[test]
+fn kick_drift_from_a_kept_start_matches_the_kick_in_place() {
+    use super::push::{kick_drift_block, kick_drift_block_from};
+    for accel in [[0.0, 0.0], [1.5, -2.0]] {
+        let (dom, b, par) = scene(Kernel::Cic, accel);
+        let mut vel = KickScratch::default();
+        // With the kick cache filled by a closing kick (the usual case) and without it.
+        for cached in [true, false] {
+            let mut start = spread(500);
+            if cached {
+                kick_block(&dom, &b, &mut start, &par, 0.01, &mut vel);
+            }
+            let (h, dt) = (0.013, 0.026);
+            let mut a = start.clone();
+            kick_drift_block(&dom, &b, &mut a, &par, h, dt, &mut vel);
+            // As the driver does it: positions, velocities and cache swapped into the copy
+            // that keeps the start, the rest left in the list.
+            let mut p = start.clone();
+            let mut o = Particles::default();
+            for q in 0..2 {
+                std::mem::swap(&mut p.x[q], &mut o.x[q]);
+            }
+            for q in 0..3 {
+                std::mem::swap(&mut p.v[q], &mut o.v[q]);
+            }
+            std::mem::swap(&mut p.cache, &mut o.cache);
+            kick_drift_block_from(&dom, &b, &o, &mut p, &par, h, dt, &mut vel);
+            assert_eq!(bits(&p), bits(&a), "cached {cached}, a = {accel:?}");
+            for i in 0..p.len() {
+                assert_eq!(p.stays(i), a.stays(i));
+            }
+            // The kept start is untouched.
+            for q in 0..2 {
+                assert_eq!(o.x[q], start.x[q]);
+            }
+            for q in 0..3 {
+                assert_eq!(o.v[q], start.v[q]);
+            }
+            // And the step moved the particles.
+            assert_ne!(p.x[0], start.x[0]);
+        }
+    }
+}
+
+#[test]
+fn the_log_of_a_particle_list_takes_back_migration() {
+    let start = spread(200);
+    let mut p = start.clone();
+    p.start_log();
+    // Removals anywhere (the last one included) and arrivals, interleaved.
+    let mut k = 7usize;
+    for round in 0..60 {
+        k = (k * 31 + 11) % p.len();
+        p.swap_remove(if round % 9 == 0 { p.len() - 1 } else { k });
+        if round % 3 == 0 {
+            let mut q = start.get(round);
+            q.id = 1000 + round as u64;
+            p.push(&q);
+        }
+        // Positions and velocities the step writes directly (the caller restores them).
+        let i = k % p.len();
+        p.x[0][i] += 1.0;
+        if round == 30 {
+            // A reordering in between (by a key that mixes the list).
+            let keys: Vec<u64> = (0..p.len() as u64).map(|j| (j * 7919) % 61).collect();
+            let mut scratch = Vec::new();
+            p.sort_by_keys(&keys, &mut scratch);
+        }
+    }
+    assert_ne!(p.len(), start.len());
+    p.undo_log();
+    assert_eq!(p.len(), start.len());
+    assert_eq!(p.id, start.id);
+    assert_eq!(p.mass, start.mass);
+    assert_eq!(p.monomers, start.monomers);
+    assert_eq!(p.rg, start.rg);
+    assert_eq!(p.x[2], start.x[2]);
+}
+
+#[test]
+#[should_panic(expected = "cannot be restored")]
+fn a_change_the_log_cannot_take_back_is_caught() {
+    let mut p = spread(50);
+    p.start_log();
+    p.swap_remove(3);
+    p.truncate(40);
+    p.undo_log();
+}
