@@ -391,13 +391,7 @@ impl Snapshot {
             for (a, b) in self.parts.iter().zip(ps.blocks.iter_mut()) {
                 if self.logged {
                     b.undo_log();
-                    for q in 0..3 {
-                        if active[q] {
-                            b.x[q].clone_from(&a.x[q]);
-                        }
-                        b.v[q].clone_from(&a.v[q]);
-                    }
-                    b.invalidate();
+                    b.copy_motion_from(a, active);
                     assert_eq!(b.x[0].len(), b.len(), "restored particle arrays differ in length");
                 } else {
                     b.copy_from(a);
@@ -691,13 +685,7 @@ impl<'c> Sim<'c> {
                     Some(old) => {
                         old.resize_with(ps.blocks.len(), Particles::default);
                         for ((b, p), o) in self.blocks.iter().zip(ps.blocks.iter_mut()).zip(old.iter_mut()) {
-                            for q in 0..3 {
-                                if dom.active[q] {
-                                    std::mem::swap(&mut p.x[q], &mut o.x[q]);
-                                }
-                                std::mem::swap(&mut p.v[q], &mut o.v[q]);
-                            }
-                            std::mem::swap(&mut p.cache, &mut o.cache);
+                            p.swap_motion(o, dom.active);
                             kick_drift_block_from(dom, b, o, p, &ps.par, 0.5 * dt, dt, &mut ps.vel);
                             p.start_log();
                         }

@@ -208,6 +208,31 @@ impl Particles {
         self.unlogged_change();
     }
 
+    /// Exchanges with `other` what a step moves: the positions along the `active`
+    /// dimensions, the velocities and the kick cache (buffers swapped, nothing copied). The
+    /// other arrays stay where they are.
+    pub fn swap_motion(&mut self, other: &mut Particles, active: [bool; 3]) {
+        for q in 0..3 {
+            if active[q] {
+                std::mem::swap(&mut self.x[q], &mut other.x[q]);
+            }
+            std::mem::swap(&mut self.v[q], &mut other.v[q]);
+        }
+        std::mem::swap(&mut self.cache, &mut other.cache);
+    }
+
+    /// Copies from `src` what a step moves: the positions along the `active` dimensions and
+    /// the velocities (buffers reused); what `self` knew of its kicks and drift is forgotten.
+    pub fn copy_motion_from(&mut self, src: &Particles, active: [bool; 3]) {
+        for q in 0..3 {
+            if active[q] {
+                self.x[q].clone_from(&src.x[q]);
+            }
+            self.v[q].clone_from(&src.v[q]);
+        }
+        self.invalidate();
+    }
+
     /// Starts logging the additions, removals and reorderings of particles
     /// ([`Particles::push`], [`Particles::swap_remove`], [`Particles::sort_by_keys`]) so that
     /// [`Particles::undo_log`] can take them back: a step that must be restorable then needs a

@@ -553,13 +553,7 @@ pub fn kick_drift_block_from(
     let drag = par.gas.is_some() && par.law != DragLaw::None;
     if drag && !old.cache.valid {
         // The gas must be interpolated first, which kicks in place: on a copy.
-        for q in 0..3 {
-            if dom.active[q] {
-                p.x[q].clone_from(&old.x[q]);
-            }
-            p.v[q].clone_from(&old.v[q]);
-        }
-        p.invalidate();
+        p.copy_motion_from(old, dom.active);
         kick_drift_block(dom, b, p, par, h, dt, vel);
         return;
     }

@@ -227,13 +227,7 @@ fn kick_drift_from_a_kept_start_matches_the_kick_in_place() {
             // that keeps the start, the rest left in the list.
             let mut p = start.clone();
             let mut o = Particles::default();
-            for q in 0..2 {
-                std::mem::swap(&mut p.x[q], &mut o.x[q]);
-            }
-            for q in 0..3 {
-                std::mem::swap(&mut p.v[q], &mut o.v[q]);
-            }
-            std::mem::swap(&mut p.cache, &mut o.cache);
+            p.swap_motion(&mut o, dom.active);
             kick_drift_block_from(&dom, &b, &o, &mut p, &par, h, dt, &mut vel);
             assert_eq!(bits(&p), bits(&a), "cached {cached}, a = {accel:?}");
             for i in 0..p.len() {
