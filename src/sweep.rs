@@ -146,6 +146,28 @@ fn floor_cells(
     }
 }
 
+/// Cells per call of the kernel in an x sweep: whole rows, as many as fit. The kernel's
+/// scratch arrays (split fluxes, half-step state, fluxes: ~7 arrays per variable) then stay
+/// in the core's L2 cache; a whole plane of a 128^3 block (3.5 MB of scratch) does not,
+/// and was measured 1.6x slower.
+const TILE_X: usize = 4096;
+
+/// Cells per call of the kernel in a y or z sweep (lanes times line length), about.
+const TILE_YZ: usize = 3072;
+
+/// Rows of an x sweep per call of the kernel, rows being `nt0` cells long, `n1` in all.
+fn tile_rows(nt0: usize, n1: usize) -> usize {
+    (TILE_X / nt0).clamp(1, n1.max(1))
+}
+
+/// Lanes of a y or z sweep per call of the kernel, for `n0` lanes in all and lines `nl`
+/// cells long: equal tiles, each a multiple of 8 lanes (whole cache lines) where `n0` allows.
+fn tile_lanes(n0: usize, nl: usize) -> usize {
+    let w = (TILE_YZ / nl).max(8).min(n0);
+    let t = n0.div_ceil(w);
+    n0.div_ceil(t).next_multiple_of(8).min(n0)
+}
+
 /// Calls `kernel` on every set of lines of a sweep of block `b` along `d`.
 fn for_lines<const N: usize>(
     b: &mut Block,
@@ -159,43 +181,53 @@ fn for_lines<const N: usize>(
     let ks = g.ng[2]..g.ng[2] + g.n[2];
     match d {
         0 => {
+            let rows = tile_rows(g.nt[0], g.n[1]);
             for k in ks {
-                let start = g.idx(g.ng[0], g.ng[1], k);
-                let end = g.idx(g.ng[0] + g.n[0] - 1, g.ng[1] + g.n[1] - 1, k) + 1;
-                // The lines start 4 cells before the plane's first interior cell (its
-                // row's ghosts), as far as the kernel may read.
-                let lines = Lines {
-                    base: start - 4,
-                    stride: 1,
-                    lanes: 1,
-                    l0: 4,
-                    l1: 4 + end - start,
-                };
-                kernel(&mut b.u, g.len, &vars, &lines);
+                for j0 in (0..g.n[1]).step_by(rows) {
+                    let j1 = (j0 + rows).min(g.n[1]);
+                    let start = g.idx(g.ng[0], g.ng[1] + j0, k);
+                    let end = g.idx(g.ng[0] + g.n[0] - 1, g.ng[1] + j1 - 1, k) + 1;
+                    // The lines start 4 cells before the first interior cell of the tile
+                    // (its row's ghosts), as far as the kernel may read.
+                    let lines = Lines {
+                        base: start - 4,
+                        stride: 1,
+                        lanes: 1,
+                        l0: 4,
+                        l1: 4 + end - start,
+                    };
+                    kernel(&mut b.u, g.len, &vars, &lines);
+                }
             }
         }
         1 => {
+            let w = tile_lanes(g.n[0], g.nt[1]);
             for k in ks {
-                let lines = Lines {
-                    base: k * s2 + g.ng[0],
-                    stride: nt0,
-                    lanes: g.n[0],
-                    l0: g.ng[1],
-                    l1: g.ng[1] + g.n[1],
-                };
-                kernel(&mut b.u, g.len, &vars, &lines);
+                for q0 in (0..g.n[0]).step_by(w) {
+                    let lines = Lines {
+                        base: k * s2 + g.ng[0] + q0,
+                        stride: nt0,
+                        lanes: w.min(g.n[0] - q0),
+                        l0: g.ng[1],
+                        l1: g.ng[1] + g.n[1],
+                    };
+                    kernel(&mut b.u, g.len, &vars, &lines);
+                }
             }
         }
         _ => {
+            let w = tile_lanes(g.n[0], g.nt[2]);
             for j in g.ng[1]..g.ng[1] + g.n[1] {
-                let lines = Lines {
-                    base: j * nt0 + g.ng[0],
-                    stride: s2,
-                    lanes: g.n[0],
-                    l0: g.ng[2],
-                    l1: g.ng[2] + g.n[2],
-                };
-                kernel(&mut b.u, g.len, &vars, &lines);
+                for q0 in (0..g.n[0]).step_by(w) {
+                    let lines = Lines {
+                        base: j * nt0 + g.ng[0] + q0,
+                        stride: s2,
+                        lanes: w.min(g.n[0] - q0),
+                        l0: g.ng[2],
+                        l1: g.ng[2] + g.n[2],
+                    };
+                    kernel(&mut b.u, g.len, &vars, &lines);
+                }
             }
         }
     }

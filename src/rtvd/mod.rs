@@ -432,7 +432,6 @@ pub fn rtvd_lines<const N: usize, E: LineFlux<N>>(
     }
 }
 
-/// A limiter as a type, so that each kernel is compiled with its limiter inlined.
 /// A limiter as a type, so that kernels are compiled once per limiter without a branch in
 /// their inner loops.
 pub(crate) trait Lim {
@@ -483,6 +482,33 @@ fn each_cell(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(us
                 f(pb + q, gb + q);
             }
         }
+    }
+}
+
+/// Calls `f(p, g, n)` for the runs of packed cells `lo .. hi` (multiples of `w`: whole
+/// lines) that lie contiguous both packed and in the block array: `n` cells from packed
+/// cell `p` and block offset `g` (from the first line read). Lines that lie back to back
+/// (`stride == w`) are one run. A closure that takes slices of length `n` at `p` and `g`
+/// loops without bounds checks, and vectorises.
+#[inline(always)]
+fn each_run(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usize, usize, usize)) {
+    if stride == w {
+        f(lo, lo, hi - lo);
+    } else {
+        for li in lo / w..hi / w {
+            f(li * w, li * stride, w);
+        }
+    }
+}
+
+/// `u[i] -= dtdx * (f[i] - fm[i])` over a run: the conservative update of a run of cells
+/// from the fluxes through their right (`f`) and left (`fm`) faces.
+#[inline(always)]
+fn update_run(u: &mut [f64], f: &[f64], fm: &[f64], dtdx: f64) {
+    let n = u.len();
+    let (f, fm) = (&f[..n], &fm[..n]);
+    for i in 0..n {
+        u[i] -= dtdx * (f[i] - fm[i]);
     }
 }
 
@@ -541,7 +567,9 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
             let o = avars[q] * vstride + lines.base + first * st;
             assert!(o + last <= a.len());
             let dst = &mut ab[q * m..(q + 1) * m];
-            each_cell(w, st, 0, m, |p, g| dst[p] = a[o + g]);
+            each_run(w, st, 0, m, |p, g, n| {
+                dst[p..p + n].copy_from_slice(&a[o + g..o + g + n])
+            });
         }
     }
     let ab = &ab[..];
@@ -579,7 +607,12 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         }
         let h = &mut uh[v * m..(v + 1) * m];
         let uv = &u[off[v]..off[v] + last];
-        each_cell(w, st, s, m - s, |p, g| h[p] = uv[g] - hdt * (fx[p] - fx[p - s]));
+        each_run(w, st, s, m - s, |p, g, n| {
+            let (h, uu, f, fm) = (&mut h[p..p + n], &uv[g..g + n], &fx[p..p + n], &fx[p - s..p - s + n]);
+            for i in 0..n {
+                h[i] = uu[i] - hdt * (f[i] - fm[i]);
+            }
+        });
     }
     // Stage 2: fluxes of the half-step state, limited to second order; the full step from
     // the initial state is written in place for lines ext .. nl - ext.
@@ -590,7 +623,9 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
             let fx = &mut flux[v * m..(v + 1) * m];
             second_order_flux::<L>(r, lf, fx, s, 2 * s, m - 3 * s);
             let uv = &mut u[off[v]..off[v] + last];
-            each_cell(w, st, 3 * s, m - 3 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
+            each_run(w, st, 3 * s, m - 3 * s, |p, g, n| {
+                update_run(&mut uv[g..g + n], &fx[p..], &fx[p - s..], dtdx)
+            });
         }
         return;
     }
@@ -667,7 +702,9 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         for v in 0..N {
             let fx = &flux[v * m..(v + 1) * m];
             let uv = &mut u[off[v]..off[v] + last];
-            each_cell(w, st, 4 * s, m - 4 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
+            each_run(w, st, 4 * s, m - 4 * s, |p, g, n| {
+                update_run(&mut uv[g..g + n], &fx[p..], &fx[p - s..], dtdx)
+            });
         }
         return;
     }
@@ -721,7 +758,9 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     for v in 0..N {
         let fx = &flux[v * m..(v + 1) * m];
         let uv = &mut u[off[v]..off[v] + last];
-        each_cell(w, st, 4 * s, m - 4 * s, |p, g| uv[g] -= dtdx * (fx[p] - fx[p - s]));
+        each_run(w, st, 4 * s, m - 4 * s, |p, g, n| {
+            update_run(&mut uv[g..g + n], &fx[p..], &fx[p - s..], dtdx)
+        });
     }
 }
 
