@@ -327,12 +327,21 @@ pub struct RunState {
 
 /// Fault injection for the tests of the redo: with `PIERNIK_MPI_FAULT=redo:R:S` rank `R`
 /// reports, once, twice the Courant number that step `S` reached, so that the step is redone
-/// with a smaller dt.
+/// with a smaller dt. `redo-copy:R:S` does the same, and the particles of every step's start
+/// are kept by whole copies ([`plain_copies`]): the reference the kept buffers and logs of
+/// [`Sim::advance_keeping`] are tested against.
 fn redo_fault(rank: usize, step: u64) -> bool {
     static SPEC: std::sync::OnceLock<Option<(i32, u64)>> = std::sync::OnceLock::new();
     static FIRED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-    *SPEC.get_or_init(|| output::fault_spec("redo")) == Some((rank as i32, step))
-        && !FIRED.swap(true, std::sync::atomic::Ordering::Relaxed)
+    let spec = SPEC.get_or_init(|| output::fault_spec("redo").or_else(|| output::fault_spec("redo-copy")));
+    *spec == Some((rank as i32, step)) && !FIRED.swap(true, std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Whether the particles of a step's start are kept by whole copies only
+/// (`PIERNIK_MPI_FAULT=redo-copy:R:S`, see [`redo_fault`]).
+fn plain_copies() -> bool {
+    static SPEC: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *SPEC.get_or_init(|| output::fault_spec("redo-copy").is_some())
 }
 
 /// The state before a step, kept so that a step that failed can be redone with a smaller dt.
@@ -651,6 +660,7 @@ impl<'c> Sim<'c> {
         self.parts
             .as_ref()
             .is_some_and(|p| !p.backreaction && p.sticking.is_none())
+            && !plain_copies()
     }
 
     /// Whether this step sorts the particles by cell (every 16th).

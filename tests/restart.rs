@@ -513,6 +513,52 @@ fn a_redone_step_puts_the_particles_back_exactly() {
 }
 
 #[test]
+fn kept_particles_redo_a_step_as_a_whole_copy_does() {
+    // Without collisions or back-reaction a step keeps the particles of its start without
+    // copying them: by their positions and velocities (buffers swapped in) and a log of the
+    // changes to the lists. A redo must start from exactly what a whole copy would have
+    // restored (PIERNIK_MPI_FAULT=redo-copy:R:S: the same fault, the particles kept by whole
+    // copies): the first step (whose buffers start empty), a migration step and a sort step.
+    for step in [1, 5, 17] {
+        let mut outs = vec![];
+        for fault in ["redo", "redo-copy"] {
+            let d = tmp();
+            let sets = [
+                "particles.sticking.mode=\"none\"",
+                "particles.init.count=4000",
+                "time.max_steps=24",
+                "output.every=8",
+            ];
+            let o = mpirun(2)
+                .env("PIERNIK_MPI_FAULT", format!("{fault}:1:{step}"))
+                .arg(problem("dust_in_gas"))
+                .arg("-q")
+                .arg("-o")
+                .arg(d.path())
+                .args(sets.iter().flat_map(|s| ["--set", s]))
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            let what = format!("{fault} of step {step}");
+            assert!(o.status.success(), "{what}: {err}");
+            assert!(
+                err.contains(&format!("step {step} reached Courant number")),
+                "{what}: {err}"
+            );
+            assert_eq!(summary(d.path())["retries"], 1, "{what}");
+            outs.push((d, what));
+        }
+        let outputs = numbered_outputs(outs[0].0.path(), "dust_in_gas");
+        assert_eq!(outputs.len(), 4, "{outputs:?}");
+        for f in &outputs {
+            let g = outs[1].0.path().join(f.file_name().unwrap());
+            assert_bitwise(f, &g, &outs[0].1);
+            assert_parts_bitwise(&read_parts(f), &read_parts(&g), &outs[0].1);
+        }
+    }
+}
+
+#[test]
 fn a_step_that_no_smaller_dt_cures_ends_with_exit_3() {
     // Two cold streams colliding at Mach 1e8: the thermal energy is 1e-16 of the kinetic
     // one, and the pressure of a cell next to the outflow face comes out negative by
