@@ -15,12 +15,16 @@
 //! No division by c appears, so c = 0 (dust at rest) is allowed.
 //!
 //! The kernel works on a set of [`Lines`] of a block array: `lanes` independent lines side by
-//! side (contiguous in memory), `stride` apart along the line. It copies them into packed
-//! scratch arrays (line-major, lanes fastest), so that every inner loop runs over contiguous
-//! memory with the neighbour `lanes` away and vectorises, and writes the advanced lines back.
-//! An x sweep passes a whole plane of interior rows as one long line of unit stride (the
-//! stencil is 3 cells wide and blocks have 4 ghost cells, so interior cells never see the
-//! next row); y and z sweeps pass the interior x cells of a plane or row as lanes.
+//! side (contiguous in memory), `stride` apart along the line. It reads the lines in place
+//! and keeps its intermediate results (split fluxes of the initial and of the half-step
+//! state, face fluxes) in packed scratch arrays (line-major, lanes fastest), so that every
+//! inner loop runs over contiguous memory with the neighbour `lanes` away and vectorises;
+//! the last pass writes the advanced lines. The half-step state itself is never stored: its
+//! split fluxes are computed as it is. An x sweep passes a few rows of a plane as one long
+//! line of unit stride (the stencil is 3 cells wide and blocks have 4 ghost cells, so
+//! interior cells never see the next row); y and z sweeps pass tiles of the interior x
+//! cells of a plane or row as lanes. The sweeps size the sets so that the scratch arrays
+//! stay in the core's L2 cache ([`crate::sweep`]).
 
 use serde::Deserialize;
 
@@ -325,14 +329,15 @@ pub struct Lines {
 /// Scratch arrays of the kernel, sized once for the largest set of lines and reused.
 #[derive(Debug, Default, Clone)]
 pub struct Workspace {
-    uh: Vec<f64>,
+    /// Split fluxes of the initial state (kept for the first-order fluxes of the guard).
+    fr1: Vec<f64>,
+    fl1: Vec<f64>,
+    /// Split fluxes of the half-step state.
     fr: Vec<f64>,
     fl: Vec<f64>,
     flux: Vec<f64>,
     /// The cell-centred magnetic field of the lines (magnetic fluxes only).
     ab: Vec<f64>,
-    /// First-order fluxes of the initial state (fluids with a positivity guard).
-    flux1: Vec<f64>,
     /// Per packed cell: 1 where the second-order update is not admissible.
     bad: Vec<u8>,
     /// Per packed cell: its flux-correction factor (fluids with a velocity bound).
@@ -344,45 +349,99 @@ pub struct Workspace {
 
 impl Workspace {
     fn ensure(&mut self, n: usize) {
-        if self.uh.len() < n {
-            for a in [&mut self.uh, &mut self.fr, &mut self.fl, &mut self.flux] {
+        if self.fr.len() < n {
+            for a in [&mut self.fr1, &mut self.fl1, &mut self.fr, &mut self.fl, &mut self.flux] {
                 a.resize(n, 0.0);
             }
         }
     }
 }
 
-/// Split fluxes F_R = (c u + F)/2, F_L = (c u - F)/2 of packed cells `lo .. hi` (`m` per
-/// variable).
-#[inline(always)]
+/// The split fluxes `fr`, `fl` of the state `u` (variable v from `off[v]`, `m` packed
+/// cells in lines `st` apart). A function of its own so that the compiler knows the arrays
+/// apart and vectorises it.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
 fn split_fluxes<const N: usize, E: LineFlux<N>>(
     eos: &E,
     u: &[f64],
+    off: &[usize; N],
+    last: usize,
     ab: &[f64],
     fr: &mut [f64],
     fl: &mut [f64],
-    m: usize,
-    lo: usize,
-    hi: usize,
+    w: usize,
+    st: usize,
 ) {
-    assert!(u.len() >= N * m && fr.len() >= N * m && fl.len() >= N * m && hi <= m);
-    for i in lo..hi {
-        // SAFETY: i < hi <= m and every slice holds at least N*m entries (asserted above).
+    let m = fr.len() / N;
+    assert!(fl.len() == N * m && (!E::MAGNETIC || ab.len() >= 3 * m));
+    assert!(off.iter().all(|&o| o + last <= u.len()) && (m / w - 1) * st + w <= last);
+    each_cell(w, st, 0, m, |p, g| {
+        // SAFETY: p < m, g < last and off[v] + last <= u.len() (asserted above).
         unsafe {
-            let x: [f64; N] = std::array::from_fn(|v| *u.get_unchecked(v * m + i));
+            let x: [f64; N] = std::array::from_fn(|v| *u.get_unchecked(off[v] + g));
             let bb: [f64; 3] = if E::MAGNETIC {
-                std::array::from_fn(|q| ab[q * m + i])
+                std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
             } else {
                 [0.0; 3]
             };
             let (f, c) = eos.flux(&x, &bb);
             for v in 0..N {
                 let cu = c * x[v];
-                *fr.get_unchecked_mut(v * m + i) = 0.5 * (cu + f[v]);
-                *fl.get_unchecked_mut(v * m + i) = 0.5 * (cu - f[v]);
+                *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
+                *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
             }
         }
-    }
+    });
+}
+
+/// The first-order upwind half step of packed cells `s .. m - s` (`s = w`) from the state
+/// `u` (variable v from `off[v]`, lines `st` apart) and the split fluxes `fr1`, `fl1` of
+/// that state, and the split fluxes `fr`, `fl` of the half-step state, which is not stored.
+/// A function of its own so that the compiler knows the arrays apart and vectorises it.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn half_step_fluxes<const N: usize, E: LineFlux<N>>(
+    eos: &E,
+    u: &[f64],
+    off: &[usize; N],
+    last: usize,
+    ab: &[f64],
+    fr1: &[f64],
+    fl1: &[f64],
+    fr: &mut [f64],
+    fl: &mut [f64],
+    w: usize,
+    st: usize,
+    hdt: f64,
+) {
+    let s = w;
+    let m = fr1.len() / N;
+    assert!(fl1.len() == N * m && fr.len() == N * m && fl.len() == N * m && m >= 2 * s);
+    assert!(off.iter().all(|&o| o + last <= u.len()) && (!E::MAGNETIC || ab.len() >= 3 * m));
+    each_cell(w, st, s, m - s, |p, g| {
+        // SAFETY: s <= p < m - s, so p - s and p + s < m; g < last and off[v] + last <=
+        // u.len(); the field holds 3 m entries (all asserted above).
+        unsafe {
+            let x: [f64; N] = std::array::from_fn(|v| {
+                let r = |q: usize| *fr1.get_unchecked(v * m + q);
+                let l = |q: usize| *fl1.get_unchecked(v * m + q);
+                let (fp, fm) = (r(p) - l(p + s), r(p - s) - l(p));
+                *u.get_unchecked(off[v] + g) - hdt * (fp - fm)
+            });
+            let bb: [f64; 3] = if E::MAGNETIC {
+                std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
+            } else {
+                [0.0; 3]
+            };
+            let (f, c) = eos.flux(&x, &bb);
+            for v in 0..N {
+                let cu = c * x[v];
+                *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
+                *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
+            }
+        }
+    });
 }
 
 /// Second-order face fluxes at faces i+1/2 for packed cells `lo .. hi`: the upwinded F_R and
@@ -540,7 +599,6 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     assert!(off.iter().all(|&o| o + last <= u.len()) && st >= w);
     ws.ensure(N * m);
     if E::POSITIVITY {
-        ws.flux1.resize(ws.flux1.len().max(N * m), 0.0);
         ws.bad.resize(ws.bad.len().max(m), 0);
     }
     if E::VELOCITY_BOUND {
@@ -548,17 +606,18 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         ws.vel.resize(ws.vel.len().max(3 * m), 0.0);
     }
     let Workspace {
-        uh,
+        fr1,
+        fl1,
         fr,
         fl,
         flux,
         ab,
-        flux1,
         bad,
         rlim,
         vel,
     } = ws;
-    let (uh, fr, fl, flux) = (&mut uh[..N * m], &mut fr[..N * m], &mut fl[..N * m], &mut flux[..N * m]);
+    let (fr1, fl1) = (&mut fr1[..N * m], &mut fl1[..N * m]);
+    let (fr, fl, flux) = (&mut fr[..N * m], &mut fl[..N * m], &mut flux[..N * m]);
     // The magnetic field, packed like the lines (it does not change during the step).
     if E::MAGNETIC {
         let (a, avars) = aux.expect("a magnetic flux needs the cell-centred field");
@@ -575,48 +634,16 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     let ab = &ab[..];
 
     // Stage 1: split fluxes of the initial state, read in place.
-    each_cell(w, st, 0, m, |p, g| {
-        // SAFETY: g <= last - 1 and off[v] + last <= u.len(); p < m (asserted above).
-        unsafe {
-            let x: [f64; N] = std::array::from_fn(|v| *u.get_unchecked(off[v] + g));
-            let bb: [f64; 3] = if E::MAGNETIC {
-                std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
-            } else {
-                [0.0; 3]
-            };
-            let (f, c) = eos.flux(&x, &bb);
-            for v in 0..N {
-                let cu = c * x[v];
-                *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
-                *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
-            }
-        }
-    });
-    // First-order upwind half step into uh on packed cells s .. m - s. The first-order
-    // fluxes are kept (in flux1) when the positivity guard may need them for the full step.
-    let hdt = 0.5 * dtdx;
-    for v in 0..N {
-        let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
-        let fx = if E::POSITIVITY {
-            &mut flux1[v * m..(v + 1) * m]
-        } else {
-            &mut flux[v * m..(v + 1) * m]
-        };
-        for i in 0..m - s {
-            fx[i] = r[i] - lf[i + s];
-        }
-        let h = &mut uh[v * m..(v + 1) * m];
-        let uv = &u[off[v]..off[v] + last];
-        each_run(w, st, s, m - s, |p, g, n| {
-            let (h, uu, f, fm) = (&mut h[p..p + n], &uv[g..g + n], &fx[p..p + n], &fx[p - s..p - s + n]);
-            for i in 0..n {
-                h[i] = uu[i] - hdt * (f[i] - fm[i]);
-            }
-        });
-    }
-    // Stage 2: fluxes of the half-step state, limited to second order; the full step from
-    // the initial state is written in place for lines ext .. nl - ext.
-    split_fluxes::<N, E>(eos, uh, ab, fr, fl, m, s, m - s);
+    split_fluxes::<N, E>(eos, u, &off, last, ab, fr1, fl1, w, st);
+    let (fr1, fl1) = (&fr1[..], &fl1[..]);
+    // The first-order upwind flux of the initial state through the right face of packed
+    // cell p (the guard takes it for faces next to a cell whose update is not admissible).
+    let flux1 = |v: usize, p: usize| fr1[v * m + p] - fl1[v * m + p + s];
+    // Stage 2: the first-order upwind half step of packed cells s .. m - s, and at once the
+    // split fluxes of that half-step state (the state itself is not stored).
+    half_step_fluxes::<N, E>(eos, u, &off, last, ab, fr1, fl1, fr, fl, w, st, 0.5 * dtdx);
+    // The full step from the initial state with the fluxes of the half-step state, limited
+    // to second order, is written in place for lines ext .. nl - ext.
     if !E::POSITIVITY {
         for v in 0..N {
             let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
@@ -631,7 +658,6 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     }
     // With the positivity guard (first-order flux correction): the second-order fluxes of
     // every face from the one below line 3 to the one above line nl - 4, ...
-    let flux1 = &flux1[..];
     for v in 0..N {
         let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
         second_order_flux::<L>(r, lf, &mut flux[v * m..(v + 1) * m], s, 2 * s, m - 3 * s);
@@ -731,7 +757,9 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
                 return;
             }
             let fx = |f: &[f64], q: usize| -> [f64; N] { std::array::from_fn(|v| f[v * m + q]) };
-            let (f1r, f1l, f2r, f2l) = (fx(flux1, p), fx(flux1, p - s), fx(flux, p), fx(flux, p - s));
+            let f1r: [f64; N] = std::array::from_fn(|v| flux1(v, p));
+            let f1l: [f64; N] = std::array::from_fn(|v| flux1(v, p - s));
+            let (f2r, f2l) = (fx(flux, p), fx(flux, p - s));
             let u1: [f64; N] = std::array::from_fn(|v| u[off[v] + g] - dtdx * (f1r[v] - f1l[v]));
             let ar: [f64; N] = std::array::from_fn(|v| f2r[v] - f1r[v]);
             let al: [f64; N] = std::array::from_fn(|v| f2l[v] - f1l[v]);
@@ -741,7 +769,7 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
             if bad[p] | bad[p + s] != 0 {
                 let th = rl[p].min(rl[p + s]);
                 for v in 0..N {
-                    let f1 = flux1[v * m + p];
+                    let f1 = flux1(v, p);
                     flux[v * m + p] = f1 + th * (flux[v * m + p] - f1);
                 }
             }
@@ -750,7 +778,7 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         for p in 3 * s..m - 4 * s {
             if bad[p] | bad[p + s] != 0 {
                 for v in 0..N {
-                    flux[v * m + p] = flux1[v * m + p];
+                    flux[v * m + p] = flux1(v, p);
                 }
             }
         }
