@@ -419,29 +419,45 @@ fn half_step_fluxes<const N: usize, E: LineFlux<N>>(
     let m = fr1.len() / N;
     assert!(fl1.len() == N * m && fr.len() == N * m && fl.len() == N * m && m >= 2 * s);
     assert!(off.iter().all(|&o| o + last <= u.len()) && (!E::MAGNETIC || ab.len() >= 3 * m));
-    each_cell(w, st, s, m - s, |p, g| {
-        // SAFETY: s <= p < m - s, so p - s and p + s < m; g < last and off[v] + last <=
-        // u.len(); the field holds 3 m entries (all asserted above).
-        unsafe {
-            let x: [f64; N] = std::array::from_fn(|v| {
-                let r = |q: usize| *fr1.get_unchecked(v * m + q);
-                let l = |q: usize| *fl1.get_unchecked(v * m + q);
-                let (fp, fm) = (r(p) - l(p + s), r(p - s) - l(p));
-                *u.get_unchecked(off[v] + g) - hdt * (fp - fm)
-            });
-            let bb: [f64; 3] = if E::MAGNETIC {
-                std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
-            } else {
-                [0.0; 3]
-            };
-            let (f, c) = eos.flux(&x, &bb);
-            for v in 0..N {
-                let cu = c * x[v];
-                *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
-                *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
+    // The cell loop is written out (not a closure handed to `each_cell`): the compiler did
+    // not inline the closure of the magnetic flux, and then made a call per cell.
+    macro_rules! cell {
+        ($p:expr, $g:expr) => {{
+            let (p, g) = ($p, $g);
+            // SAFETY: s <= p < m - s, so p - s and p + s < m; g < last and off[v] + last <=
+            // u.len(); the field holds 3 m entries (all asserted above).
+            unsafe {
+                let x: [f64; N] = std::array::from_fn(|v| {
+                    let r = |q: usize| *fr1.get_unchecked(v * m + q);
+                    let l = |q: usize| *fl1.get_unchecked(v * m + q);
+                    let (fp, fm) = (r(p) - l(p + s), r(p - s) - l(p));
+                    *u.get_unchecked(off[v] + g) - hdt * (fp - fm)
+                });
+                let bb: [f64; 3] = if E::MAGNETIC {
+                    std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
+                } else {
+                    [0.0; 3]
+                };
+                let (f, c) = eos.flux(&x, &bb);
+                for v in 0..N {
+                    let cu = c * x[v];
+                    *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
+                    *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
+                }
+            }
+        }};
+    }
+    if st == w {
+        for p in s..m - s {
+            cell!(p, p);
+        }
+    } else {
+        for li in 1..m / w - 1 {
+            for q in 0..w {
+                cell!(li * w + q, li * st + q);
             }
         }
-    });
+    }
 }
 
 /// Second-order face fluxes at faces i+1/2 for packed cells `lo .. hi`: the upwinded F_R and
