@@ -200,31 +200,24 @@ fn for_lines<const N: usize>(
                 }
             }
         }
-        1 => {
-            let w = tile_lanes(g.n[0], g.nt[1]);
-            for k in ks {
-                for q0 in (0..g.n[0]).step_by(w) {
-                    let lines = Lines {
-                        base: k * s2 + g.ng[0] + q0,
-                        stride: nt0,
-                        lanes: w.min(g.n[0] - q0),
-                        l0: g.ng[1],
-                        l1: g.ng[1] + g.n[1],
-                    };
-                    kernel(&mut b.u, g.len, &vars, &lines);
-                }
-            }
-        }
         _ => {
-            let w = tile_lanes(g.n[0], g.nt[2]);
-            for j in g.ng[1]..g.ng[1] + g.n[1] {
+            // Lines along d (stride `st`), one set per plane (y sweep) or row (z sweep) of
+            // interior cells across d (`rows`, `across`: their first elements' distance),
+            // in tiles of `w` lanes.
+            let (st, rows, across) = if d == 1 {
+                (nt0, ks, s2)
+            } else {
+                (s2, g.ng[1]..g.ng[1] + g.n[1], nt0)
+            };
+            let w = tile_lanes(g.n[0], g.nt[d]);
+            for r in rows {
                 for q0 in (0..g.n[0]).step_by(w) {
                     let lines = Lines {
-                        base: j * nt0 + g.ng[0] + q0,
-                        stride: s2,
+                        base: r * across + g.ng[0] + q0,
+                        stride: st,
                         lanes: w.min(g.n[0] - q0),
-                        l0: g.ng[2],
-                        l1: g.ng[2] + g.n[2],
+                        l0: g.ng[d],
+                        l1: g.ng[d] + g.n[d],
                     };
                     kernel(&mut b.u, g.len, &vars, &lines);
                 }

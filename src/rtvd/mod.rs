@@ -380,19 +380,39 @@ fn split_fluxes<const N: usize, E: LineFlux<N>>(
         // SAFETY: p < m, g < last and off[v] + last <= u.len() (asserted above).
         unsafe {
             let x: [f64; N] = std::array::from_fn(|v| *u.get_unchecked(off[v] + g));
-            let bb: [f64; 3] = if E::MAGNETIC {
-                std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
-            } else {
-                [0.0; 3]
-            };
-            let (f, c) = eos.flux(&x, &bb);
-            for v in 0..N {
-                let cu = c * x[v];
-                *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
-                *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
-            }
+            split_cell(eos, &x, ab, fr, fl, m, p);
         }
     });
+}
+
+/// The split fluxes of the state `x` of packed cell `p` into `fr`, `fl` (`m` per variable).
+///
+/// # Safety
+/// `p < m`, `fr` and `fl` hold `N m` entries and, for a magnetic flux, `ab` `3 m`.
+#[inline(always)]
+unsafe fn split_cell<const N: usize, E: LineFlux<N>>(
+    eos: &E,
+    x: &[f64; N],
+    ab: &[f64],
+    fr: &mut [f64],
+    fl: &mut [f64],
+    m: usize,
+    p: usize,
+) {
+    // SAFETY: as the caller promises.
+    unsafe {
+        let bb: [f64; 3] = if E::MAGNETIC {
+            std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
+        } else {
+            [0.0; 3]
+        };
+        let (f, c) = eos.flux(x, &bb);
+        for v in 0..N {
+            let cu = c * x[v];
+            *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
+            *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
+        }
+    }
 }
 
 /// The first-order upwind half step of packed cells `s .. m - s` (`s = w`) from the state
@@ -433,17 +453,7 @@ fn half_step_fluxes<const N: usize, E: LineFlux<N>>(
                     let (fp, fm) = (r(p) - l(p + s), r(p - s) - l(p));
                     *u.get_unchecked(off[v] + g) - hdt * (fp - fm)
                 });
-                let bb: [f64; 3] = if E::MAGNETIC {
-                    std::array::from_fn(|q| *ab.get_unchecked(q * m + p))
-                } else {
-                    [0.0; 3]
-                };
-                let (f, c) = eos.flux(&x, &bb);
-                for v in 0..N {
-                    let cu = c * x[v];
-                    *fr.get_unchecked_mut(v * m + p) = 0.5 * (cu + f[v]);
-                    *fl.get_unchecked_mut(v * m + p) = 0.5 * (cu - f[v]);
-                }
+                split_cell(eos, &x, ab, fr, fl, m, p);
             }
         }};
     }
