@@ -36,6 +36,7 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
+    piernik_mpi::flush_subnormals();
     let started = std::time::Instant::now();
     let Some(universe) = mpi::initialize() else {
         eprintln!("error: MPI could not be initialised");
