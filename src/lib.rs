@@ -33,7 +33,9 @@ pub mod sweep;
 /// gas at rest leaves velocities and fluxes ahead of it that shrink geometrically cell by cell
 /// down to the subnormal range before they reach zero. 3D Sedov at 64^3 ran 9.0 M cell
 /// updates/s with them and 14 M without. The flush is deterministic, so results stay the
-/// same on any decomposition. The binary calls this first, before anything computes.
+/// same on any decomposition. The binary calls this once the problem is read and checked
+/// (so that the checks see the numbers as written: 5e-324 is refused, not read as zero),
+/// before the scene is set up.
 pub fn flush_subnormals() {
     #[cfg(target_arch = "x86_64")]
     {

@@ -36,7 +36,6 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
-    piernik_mpi::flush_subnormals();
     let started = std::time::Instant::now();
     let Some(universe) = mpi::initialize() else {
         eprintln!("error: MPI could not be initialised");
@@ -121,6 +120,9 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::
     let out_dir = setup.cfg.output.dir.clone();
     let quiet = cli.quiet;
     let (name, nblocks) = (setup.cfg.problem.name.clone(), setup.dec.blocks.len());
+    // From here on subnormal numbers are flushed to zero (the checks above saw the problem
+    // file's numbers as written).
+    piernik_mpi::flush_subnormals();
     let mut sim = Sim::new(world, setup, out_dir.clone());
     if let Some(file) = &cli.restart {
         // Read and checked before anything is written: a bad file leaves no trace.
