@@ -456,6 +456,36 @@ fn a_step_that_breaks_the_cfl_limit_is_redone() {
     assert!(s3["retries"].as_u64().unwrap() >= 1, "{s3}");
 }
 
+/// Runs dust_in_gas (4000 particles, 24 steps, an output every 8) on `ranks` ranks with the
+/// fault `PIERNIK_MPI_FAULT=<fault>:<ranks - 1>:<step>` and the overrides `sets`; checks that
+/// step `step` was redone once, and returns the output folder.
+fn redone_particle_run(ranks: usize, fault: &str, step: u64, sets: &[String], what: &str) -> tempfile::TempDir {
+    let d = tmp();
+    let base = ["particles.init.count=4000", "time.max_steps=24", "output.every=8"];
+    let o = mpirun(ranks)
+        .env("PIERNIK_MPI_FAULT", format!("{fault}:{}:{step}", ranks - 1))
+        .arg(problem("dust_in_gas"))
+        .arg("-q")
+        .arg("-o")
+        .arg(d.path())
+        .args(
+            base.iter()
+                .copied()
+                .chain(sets.iter().map(|s| s.as_str()))
+                .flat_map(|s| ["--set", s]),
+        )
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{what}: {err}");
+    assert!(
+        err.contains(&format!("step {step} reached Courant number")),
+        "{what}: {err}"
+    );
+    assert_eq!(summary(d.path())["retries"], 1, "{what}");
+    d
+}
+
 #[test]
 fn a_redone_step_puts_the_particles_back_exactly() {
     // PIERNIK_MPI_FAULT=redo:R:S makes rank R report twice the Courant number of step S, so
@@ -467,31 +497,12 @@ fn a_redone_step_puts_the_particles_back_exactly() {
     for (sticking, step) in [("none", 5), ("none", 17), ("radius", 5)] {
         let mut first: Option<(PathBuf, tempfile::TempDir)> = None;
         for (ranks, blocks) in [(1, "[1,1]"), (2, "[2,2]"), (2, "[4,1]")] {
-            let d = tmp();
             let sets = [
                 format!("particles.sticking.mode=\"{sticking}\""),
                 format!("domain.blocks={blocks}"),
-                "particles.init.count=4000".into(),
-                "time.max_steps=24".into(),
-                "output.every=8".into(),
             ];
-            let o = mpirun(ranks)
-                .env("PIERNIK_MPI_FAULT", format!("redo:{}:{step}", ranks - 1))
-                .arg(problem("dust_in_gas"))
-                .arg("-q")
-                .arg("-o")
-                .arg(d.path())
-                .args(sets.iter().flat_map(|s| ["--set", s.as_str()]))
-                .output()
-                .unwrap();
-            let err = String::from_utf8_lossy(&o.stderr);
             let what = format!("sticking {sticking}, redo of step {step}, {ranks} ranks, blocks {blocks}");
-            assert!(o.status.success(), "{what}: {err}");
-            assert!(
-                err.contains(&format!("step {step} reached Courant number")),
-                "{what}: {err}"
-            );
-            assert_eq!(summary(d.path())["retries"], 1, "{what}");
+            let d = redone_particle_run(ranks, "redo", step, &sets, &what);
             let last = out_file(d.path(), "dust_in_gas", 3);
             let parts = read_parts(&last);
             if sticking == "none" {
@@ -522,30 +533,9 @@ fn kept_particles_redo_a_step_as_a_whole_copy_does() {
     for step in [1, 5, 17] {
         let mut outs = vec![];
         for fault in ["redo", "redo-copy"] {
-            let d = tmp();
-            let sets = [
-                "particles.sticking.mode=\"none\"",
-                "particles.init.count=4000",
-                "time.max_steps=24",
-                "output.every=8",
-            ];
-            let o = mpirun(2)
-                .env("PIERNIK_MPI_FAULT", format!("{fault}:1:{step}"))
-                .arg(problem("dust_in_gas"))
-                .arg("-q")
-                .arg("-o")
-                .arg(d.path())
-                .args(sets.iter().flat_map(|s| ["--set", s]))
-                .output()
-                .unwrap();
-            let err = String::from_utf8_lossy(&o.stderr);
             let what = format!("{fault} of step {step}");
-            assert!(o.status.success(), "{what}: {err}");
-            assert!(
-                err.contains(&format!("step {step} reached Courant number")),
-                "{what}: {err}"
-            );
-            assert_eq!(summary(d.path())["retries"], 1, "{what}");
+            let sets = ["particles.sticking.mode=\"none\"".to_string()];
+            let d = redone_particle_run(2, fault, step, &sets, &what);
             outs.push((d, what));
         }
         let outputs = numbered_outputs(outs[0].0.path(), "dust_in_gas");

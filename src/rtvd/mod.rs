@@ -586,14 +586,33 @@ fn each_run(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usi
     }
 }
 
-/// `u[i] -= dtdx * (f[i] - fm[i])` over a run: the conservative update of a run of cells
-/// from the fluxes through their right (`f`) and left (`fm`) faces.
+/// The conservative update of packed cells `lo .. hi` of every variable from the face
+/// fluxes `flux` (`flux[v m + p]` through the right face of cell p, `m` per variable), in
+/// place in `u` (variable v from `off[v]`, `last` elements read, lines `st` apart). Each run
+/// loops over slices, without bounds checks, and vectorises.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn update_run(u: &mut [f64], f: &[f64], fm: &[f64], dtdx: f64) {
-    let n = u.len();
-    let (f, fm) = (&f[..n], &fm[..n]);
-    for i in 0..n {
-        u[i] -= dtdx * (f[i] - fm[i]);
+fn update_lines<const N: usize>(
+    u: &mut [f64],
+    off: &[usize; N],
+    last: usize,
+    flux: &[f64],
+    w: usize,
+    st: usize,
+    lo: usize,
+    hi: usize,
+    dtdx: f64,
+) {
+    let (s, m) = (w, flux.len() / N);
+    for v in 0..N {
+        let fx = &flux[v * m..(v + 1) * m];
+        let uv = &mut u[off[v]..off[v] + last];
+        each_run(w, st, lo, hi, |p, g, n| {
+            let (d, f, fm) = (&mut uv[g..g + n], &fx[p..p + n], &fx[p - s..p - s + n]);
+            for i in 0..n {
+                d[i] -= dtdx * (f[i] - fm[i]);
+            }
+        });
     }
 }
 
@@ -670,23 +689,16 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     half_step_fluxes::<N, E>(eos, u, &off, last, ab, fr1, fl1, fr, fl, w, st, 0.5 * dtdx);
     // The full step from the initial state with the fluxes of the half-step state, limited
     // to second order, is written in place for lines ext .. nl - ext.
-    if !E::POSITIVITY {
-        for v in 0..N {
-            let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
-            let fx = &mut flux[v * m..(v + 1) * m];
-            second_order_flux::<L>(r, lf, fx, s, 2 * s, m - 3 * s);
-            let uv = &mut u[off[v]..off[v] + last];
-            each_run(w, st, 3 * s, m - 3 * s, |p, g, n| {
-                update_run(&mut uv[g..g + n], &fx[p..], &fx[p - s..], dtdx)
-            });
-        }
-        return;
-    }
-    // With the positivity guard (first-order flux correction): the second-order fluxes of
-    // every face from the one below line 3 to the one above line nl - 4, ...
+    // Without the positivity guard these are the fluxes of the update; with it (first-order
+    // flux correction), the second-order fluxes of every face from the one below line 3 to
+    // the one above line nl - 4, ...
     for v in 0..N {
         let (r, lf) = (&fr[v * m..(v + 1) * m], &fl[v * m..(v + 1) * m]);
         second_order_flux::<L>(r, lf, &mut flux[v * m..(v + 1) * m], s, 2 * s, m - 3 * s);
+    }
+    if !E::POSITIVITY {
+        update_lines(u, &off, last, flux, w, st, 3 * s, m - 3 * s, dtdx);
+        return;
     }
     // ... the admissibility of the second-order update of lines 3 .. nl - 3 (the advanced
     // lines and one beyond each end, so that both sides of a block face decide alike),
@@ -751,13 +763,7 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         });
     }
     if nbad == 0 {
-        for v in 0..N {
-            let fx = &flux[v * m..(v + 1) * m];
-            let uv = &mut u[off[v]..off[v] + last];
-            each_run(w, st, 4 * s, m - 4 * s, |p, g, n| {
-                update_run(&mut uv[g..g + n], &fx[p..], &fx[p - s..], dtdx)
-            });
-        }
+        update_lines(u, &off, last, flux, w, st, 4 * s, m - 4 * s, dtdx);
         return;
     }
     let bad = &mut bad[..m];
@@ -809,13 +815,7 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
             }
         }
     }
-    for v in 0..N {
-        let fx = &flux[v * m..(v + 1) * m];
-        let uv = &mut u[off[v]..off[v] + last];
-        each_run(w, st, 4 * s, m - 4 * s, |p, g, n| {
-            update_run(&mut uv[g..g + n], &fx[p..], &fx[p - s..], dtdx)
-        });
-    }
+    update_lines(u, &off, last, flux, w, st, 4 * s, m - 4 * s, dtdx);
 }
 
 #[cfg(test)]
