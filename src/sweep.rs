@@ -147,9 +147,9 @@ fn floor_cells(
 }
 
 /// Cells per call of the kernel in an x sweep: whole rows, as many as fit. The kernel's
-/// scratch arrays (split fluxes, half-step state, fluxes: ~7 arrays per variable) then stay
-/// in the core's L2 cache; a whole plane of a 128^3 block (3.5 MB of scratch) does not,
-/// and was measured 1.6x slower.
+/// scratch arrays (split fluxes of the initial and the half-step state, face fluxes: five
+/// per variable) then stay in the core's L2 cache; a whole plane of a 128^3 block (3.5 MB of
+/// scratch) does not, and was measured 1.6x slower.
 const TILE_X: usize = 4096;
 
 /// Cells per call of the kernel in a y or z sweep (lanes times line length), about.
