@@ -26,7 +26,8 @@ use crate::particles::sticking::{stick_cells, Halo, StickWork, Sticking};
 use crate::particles::{Particle, Particles, RECORD};
 use crate::problems::{self, Problem};
 use crate::rtvd::freezing;
-use crate::sweep::{mhd_floors, sweep_block, FloorCount, SweepWork};
+use crate::sweep::{mhd_floors, sweep_block, FloorCount, Part, SweepWork};
+use smallvec::SmallVec;
 
 mod checkpoint;
 pub use checkpoint::FORMAT as CHECKPOINT_FORMAT;
@@ -745,9 +746,7 @@ impl<'c> Sim<'c> {
                 self.floor_field_changes();
             }
         } else {
-            for d in order {
-                self.fluid_sweep(d, dt);
-            }
+            self.gas_sweeps(order, dt);
         }
         // Second half kick with the gas at t + dt: the ghost layers the kernel reaches (all of
         // them with back-reaction, whose deposits and next fill start from complete ghosts).
@@ -780,46 +779,99 @@ impl<'c> Sim<'c> {
         }
     }
 
-    /// The sweep of every fluid along `d` after the ghosts it needs: those along `d`, or, with
-    /// a magnetic field, all of them (edges and corners too: the cell-centred field of a ghost
-    /// cell reads faces of its neighbours), the ionized fluid reading the cell-centred field.
+    /// The sweep of every fluid along `d` in a scene with a magnetic field, after the ghosts
+    /// it needs: all of them (edges and corners too: the cell-centred field of a ghost cell
+    /// reads faces of its neighbours), the ionized fluid reading the cell-centred field.
     fn fluid_sweep(&mut self, d: usize, dt: f64) {
         let nvar = self.setup.fluids.nvar;
         if !self.setup.dom.active[d] || nvar == 0 {
             return;
         }
         let t0 = Instant::now();
-        let mhd = self.setup.fluids.mhd;
-        if let Some(bv) = mhd {
-            // The cell-centred field of the ghosts along d reads their upper transverse
-            // faces: one layer of face ghosts across d first, then everything along d
-            // (the kernel reads three ghost layers, the field of the third its fourth face).
-            self.field_ghosts_across(d, bv..bv + 3);
-            self.exch
-                .exchange_vars(self.comm, d, true, &mut self.blocks, 0..bv + 3, NG, &self.signs[d]);
-        } else {
-            self.exch
-                .exchange(self.comm, d, false, &mut self.blocks, nvar, &self.signs[d]);
-        }
+        let bv = self
+            .setup
+            .fluids
+            .mhd
+            .expect("the sweeps without a field are gas_sweeps");
+        // The cell-centred field of the ghosts along d reads their upper transverse faces:
+        // one layer of face ghosts across d first, then everything along d (the kernel reads
+        // three ghost layers, the field of the third its fourth face).
+        self.field_ghosts_across(d, bv..bv + 3);
+        self.exch
+            .exchange_vars(self.comm, d, true, &mut self.blocks, 0..bv + 3, NG, &self.signs[d]);
         let t1 = Instant::now();
         let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
         for b in self.blocks.iter_mut() {
-            if let Some(bv) = mhd {
-                let len = b.geom.len;
-                self.bcen.resize(3 * len, 0.0);
-                crate::mhd::cell_centred(&b.geom, dom.active, &b.u[bv * len..(bv + 3) * len], &mut self.bcen);
-            }
+            let len = b.geom.len;
+            self.bcen.resize(3 * len, 0.0);
+            crate::mhd::cell_centred(&b.geom, dom.active, &b.u[bv * len..(bv + 3) * len], &mut self.bcen);
             for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
                 let bc = (fl.kind == FluidKind::Ionized).then_some(&self.bcen[..]);
                 if let Some(bc) = bc {
                     // The field step since the last sweep changed the thermal pressure.
                     mhd_floors(b, fl, dom.active, Some(d), bc, &mut self.floors[fi]);
                 }
-                sweep_block(dom, b, fl, d, dt, lim, &mut self.work, &mut self.floors[fi], bc);
+                let fc = &mut self.floors[fi];
+                sweep_block(dom, b, fl, d, dt, lim, &mut self.work, fc, bc, Part::All, &mut || {});
             }
         }
         self.exchange_s += (t1 - t0).as_secs_f64();
         self.sweep_s[d] += t1.elapsed().as_secs_f64();
+    }
+
+    /// The fluid sweeps of a step without a magnetic field, along the active directions of
+    /// `order`. Each sweep but the last first advances the cells within the ghost depth of
+    /// the faces normal to the next direction, then starts that direction's ghost exchange
+    /// and advances its other cells while the messages travel (the same bits as whole
+    /// sweeps: the lines of a sweep are independent).
+    fn gas_sweeps(&mut self, order: [usize; 3], dt: f64) {
+        let nvar = self.setup.fluids.nvar;
+        let dirs: SmallVec<[usize; 3]> = order.into_iter().filter(|&d| self.setup.dom.active[d]).collect();
+        if nvar == 0 || dirs.is_empty() {
+            return;
+        }
+        let t0 = Instant::now();
+        self.exch
+            .exchange(self.comm, dirs[0], false, &mut self.blocks, nvar, &self.signs[dirs[0]]);
+        self.exchange_s += t0.elapsed().as_secs_f64();
+        let (setup, work, floors) = (&self.setup, &mut self.work, &mut self.floors);
+        for (i, &d) in dirs.iter().enumerate() {
+            let t0 = Instant::now();
+            let Some(&e) = dirs.get(i + 1) else {
+                sweep_blocks(setup, &mut self.blocks, d, dt, Part::All, work, floors, &mut || {});
+                self.sweep_s[d] += t0.elapsed().as_secs_f64();
+                break;
+            };
+            let faces = Part::Faces { e, depth: NG };
+            sweep_blocks(setup, &mut self.blocks, d, dt, faces, work, floors, &mut || {});
+            let mut inner_s = 0.0;
+            let t1 = Instant::now();
+            self.exch.exchange_overlapped(
+                self.comm,
+                e,
+                false,
+                &mut self.blocks,
+                0..nvar,
+                NG,
+                &self.signs[e],
+                |blocks, poll| {
+                    // Time in `poll` (the MPI library moving messages) counts as exchange.
+                    let mut poll_s = 0.0;
+                    let mut timed_poll = || {
+                        let t = Instant::now();
+                        poll();
+                        poll_s += t.elapsed().as_secs_f64();
+                    };
+                    let t = Instant::now();
+                    let inner = Part::Inner { e, depth: NG };
+                    sweep_blocks(setup, blocks, d, dt, inner, work, floors, &mut timed_poll);
+                    inner_s = t.elapsed().as_secs_f64() - poll_s;
+                },
+            );
+            let ex = t1.elapsed().as_secs_f64() - inner_s;
+            self.exchange_s += ex;
+            self.sweep_s[d] += t0.elapsed().as_secs_f64() - ex;
+        }
     }
 
     /// One ghost layer of variables `vars` across every active direction but `d` (no
@@ -2047,4 +2099,25 @@ fn floor_totals(comm: &SimpleCommunicator, sim: &Sim) -> std::collections::BTree
         .enumerate()
         .map(|(i, f)| (f.name.clone(), [global[2 * i], global[2 * i + 1]]))
         .collect()
+}
+
+/// The sweep along `d` of every fluid of `blocks` (no magnetic field) in the cells of
+/// `part`, calling `poll` between sets of lines.
+#[allow(clippy::too_many_arguments)]
+fn sweep_blocks(
+    setup: &Setup,
+    blocks: &mut [Block],
+    d: usize,
+    dt: f64,
+    part: Part,
+    work: &mut SweepWork,
+    floors: &mut [FloorCount],
+    poll: &mut dyn FnMut(),
+) {
+    let lim = setup.cfg.scheme.limiter;
+    for b in blocks.iter_mut() {
+        for (fl, fc) in setup.fluids.list.iter().zip(floors.iter_mut()) {
+            sweep_block(&setup.dom, b, fl, d, dt, lim, work, fc, None, part, poll);
+        }
+    }
 }

@@ -9,6 +9,8 @@ use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
 use crate::mesh::Domain;
 use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Ionized, Isothermal, Limiter, Lines, Workspace};
+use smallvec::SmallVec;
+use std::ops::Range;
 
 /// Scratch space of the sweeps.
 pub type SweepWork = Workspace;
@@ -36,9 +38,48 @@ fn var_map(fl: &Fluid, d: usize, v: usize) -> usize {
         }
 }
 
-/// Advances fluid `fl` of block `b` along `d` by `dt` (ghosts along `d` must be current).
-/// `bcen` is the cell-centred magnetic field of the block (3 components of block layout),
-/// which the ionized fluid needs.
+/// The interior cells of a block that a sweep advances. Lines along the sweep direction are
+/// independent of each other, so a sweep done in parts gives the same bits as a whole one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Part {
+    /// Every interior cell.
+    All,
+    /// The cells within `depth` of the two block faces normal to `e` (the ones a ghost
+    /// exchange along `e` sends to the neighbours).
+    Faces { e: usize, depth: usize },
+    /// The other cells: more than `depth` away from both faces normal to `e`.
+    Inner { e: usize, depth: usize },
+}
+
+impl Part {
+    /// The index ranges (counted from the first interior cell) of the part along dimension
+    /// `q`, which has `n` interior cells.
+    fn ranges(self, q: usize, n: usize) -> SmallVec<[Range<usize>; 2]> {
+        let mut r = SmallVec::new();
+        match self {
+            Part::Faces { e, depth } if e == q => {
+                let a = depth.min(n);
+                let b = n.saturating_sub(depth).max(a);
+                r.push(0..a);
+                if b < n {
+                    r.push(b..n);
+                }
+            }
+            Part::Inner { e, depth } if e == q => {
+                if n > 2 * depth {
+                    r.push(depth..n - depth);
+                }
+            }
+            _ => r.push(0..n),
+        }
+        r
+    }
+}
+
+/// Advances fluid `fl` of block `b` along `d` by `dt` (ghosts along `d` must be current),
+/// in the cells of `part` (which must not restrict `d` itself). `bcen` is the cell-centred
+/// magnetic field of the block (3 components of block layout), which the ionized fluid
+/// needs. `poll` is called after each set of lines (to let messages progress).
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_block(
     dom: &Domain,
@@ -50,7 +91,10 @@ pub fn sweep_block(
     work: &mut SweepWork,
     floors: &mut FloorCount,
     bcen: Option<&[f64]>,
+    part: Part,
+    poll: &mut dyn FnMut(),
 ) {
+    debug_assert!(!matches!(part, Part::Faces { e, .. } | Part::Inner { e, .. } if e == d));
     let smooth = fl.freezing_smooth;
     let dtdx = dt / dom.dx[d];
     match fl.kind {
@@ -59,17 +103,17 @@ pub fn sweep_block(
                 gamma: fl.gamma,
                 smooth,
             };
-            for_lines::<5>(b, fl, d, |u, len, vars, lines| {
+            for_lines::<5>(b, fl, d, part, poll, |u, len, vars, lines| {
                 rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work, None)
             })
         }
         FluidKind::Isothermal => {
             let e = Isothermal { cs: fl.cs_iso, smooth };
-            for_lines::<4>(b, fl, d, |u, len, vars, lines| {
+            for_lines::<4>(b, fl, d, part, poll, |u, len, vars, lines| {
                 rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work, None)
             })
         }
-        FluidKind::Dust => for_lines::<4>(b, fl, d, |u, len, vars, lines| {
+        FluidKind::Dust => for_lines::<4>(b, fl, d, part, poll, |u, len, vars, lines| {
             rtvd_lines(&Dust, limiter, u, len, vars, lines, dtdx, work, None)
         }),
         FluidKind::Ionized => {
@@ -79,17 +123,23 @@ pub fn sweep_block(
             };
             let bc = bcen.expect("the ionized fluid needs the cell-centred field");
             let avars = [d, (d + 1) % 3, (d + 2) % 3];
-            for_lines::<5>(b, fl, d, |u, len, vars, lines| {
+            for_lines::<5>(b, fl, d, part, poll, |u, len, vars, lines| {
                 rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work, Some((bc, avars)))
             })
         }
     }
     if fl.density_floor > 0.0 || fl.pressure_floor > 0.0 {
         let g = b.geom.clone();
-        for k in g.ng[2]..g.ng[2] + g.n[2] {
-            for j in g.ng[1]..g.ng[1] + g.n[1] {
-                let r = g.idx(g.ng[0], j, k);
-                floor_cells(b, fl, r..r + g.n[0], bcen, floors);
+        for kr in part.ranges(2, g.n[2]) {
+            for k in kr.start + g.ng[2]..kr.end + g.ng[2] {
+                for jr in part.ranges(1, g.n[1]) {
+                    for j in jr.start + g.ng[1]..jr.end + g.ng[1] {
+                        for ir in part.ranges(0, g.n[0]) {
+                            let r = g.idx(g.ng[0], j, k);
+                            floor_cells(b, fl, r + ir.start..r + ir.end, bcen, floors);
+                        }
+                    }
+                }
             }
         }
     }
@@ -168,23 +218,31 @@ fn tile_lanes(n0: usize, nl: usize) -> usize {
     n0.div_ceil(t).next_multiple_of(8).min(n0)
 }
 
-/// Calls `kernel` on every set of lines of a sweep of block `b` along `d`.
+/// Calls `kernel` on every set of lines of a sweep of block `b` along `d` in `part`, and
+/// `poll` after each.
 fn for_lines<const N: usize>(
     b: &mut Block,
     fl: &Fluid,
     d: usize,
+    part: Part,
+    poll: &mut dyn FnMut(),
     mut kernel: impl FnMut(&mut [f64], usize, &[usize; N], &Lines),
 ) {
     let g = b.geom.clone();
     let vars: [usize; N] = std::array::from_fn(|v| var_map(fl, d, v));
     let (nt0, s2) = (g.nt[0], g.nt[0] * g.nt[1]);
-    let ks = g.ng[2]..g.ng[2] + g.n[2];
+    let ks = part
+        .ranges(2, g.n[2])
+        .into_iter()
+        .flat_map(|r| r.start + g.ng[2]..r.end + g.ng[2]);
     match d {
         0 => {
             let rows = tile_rows(g.nt[0], g.n[1]);
+            let js = part.ranges(1, g.n[1]);
             for k in ks {
-                for j0 in (0..g.n[1]).step_by(rows) {
-                    let j1 = (j0 + rows).min(g.n[1]);
+                for j0 in js.iter().flat_map(|r| r.clone().step_by(rows)) {
+                    let jr = js.iter().find(|r| r.contains(&j0)).expect("j0 is in a range");
+                    let j1 = (j0 + rows).min(jr.end);
                     let start = g.idx(g.ng[0], g.ng[1] + j0, k);
                     let end = g.idx(g.ng[0] + g.n[0] - 1, g.ng[1] + j1 - 1, k) + 1;
                     // The lines start 4 cells before the first interior cell of the tile
@@ -197,6 +255,7 @@ fn for_lines<const N: usize>(
                         l1: 4 + end - start,
                     };
                     kernel(&mut b.u, g.len, &vars, &lines);
+                    poll();
                 }
             }
         }
@@ -204,22 +263,26 @@ fn for_lines<const N: usize>(
             // Lines along d (stride `st`), one set per plane (y sweep) or row (z sweep) of
             // interior cells across d (`rows`, `across`: their first elements' distance),
             // in tiles of `w` lanes.
-            let (st, rows, across) = if d == 1 {
-                (nt0, ks, s2)
-            } else {
-                (s2, g.ng[1]..g.ng[1] + g.n[1], nt0)
-            };
-            let w = tile_lanes(g.n[0], g.nt[d]);
+            let (st, rq, across) = if d == 1 { (nt0, 2, s2) } else { (s2, 1, nt0) };
+            let rows = part
+                .ranges(rq, g.n[rq])
+                .into_iter()
+                .flat_map(|r| r.start + g.ng[rq]..r.end + g.ng[rq]);
+            let qs = part.ranges(0, g.n[0]);
             for r in rows {
-                for q0 in (0..g.n[0]).step_by(w) {
-                    let lines = Lines {
-                        base: r * across + g.ng[0] + q0,
-                        stride: st,
-                        lanes: w.min(g.n[0] - q0),
-                        l0: g.ng[d],
-                        l1: g.ng[d] + g.n[d],
-                    };
-                    kernel(&mut b.u, g.len, &vars, &lines);
+                for q in qs.iter() {
+                    let w = tile_lanes(q.len(), g.nt[d]);
+                    for q0 in q.clone().step_by(w) {
+                        let lines = Lines {
+                            base: r * across + g.ng[0] + q0,
+                            stride: st,
+                            lanes: w.min(q.end - q0),
+                            l0: g.ng[d],
+                            l1: g.ng[d] + g.n[d],
+                        };
+                        kernel(&mut b.u, g.len, &vars, &lines);
+                        poll();
+                    }
                 }
             }
         }
@@ -289,6 +352,146 @@ pub fn mhd_floors(
                 floor_cells(b, fl, i.end..row.end, Some(bcen), &mut ghost);
             } else {
                 floor_cells(b, fl, row, Some(bcen), &mut ghost);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Boundary, Decomposition, NG};
+
+    /// A block of `n` cells (one block of a periodic unit box) holding a random adiabatic
+    /// state, ghosts included, and its domain and fluid.
+    fn random_block(n: [usize; 3], seed: u64) -> (Domain, Block, Fluid) {
+        let dom = Domain {
+            ndim: 3,
+            n,
+            lo: [0.0; 3],
+            hi: [1.0; 3],
+            dx: n.map(|x| 1.0 / x as f64),
+            active: n.map(|x| x > 1),
+            bc: [[Boundary::Periodic; 2]; 3],
+        };
+        let dec = Decomposition::new(&dom, Some(&[1, 1, 1]), 1).unwrap();
+        let mut b = Block::new(dec.blocks[0].clone(), 5);
+        let mut x = seed;
+        let mut r = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let len = b.geom.len;
+        for c in 0..len {
+            let rho = 0.5 + r();
+            let v = [r() - 0.5, r() - 0.5, r() - 0.5];
+            let p = 0.5 + r();
+            b.u[c] = rho;
+            for q in 0..3 {
+                b.u[(MX + q) * len + c] = rho * v[q];
+            }
+            let ek = 0.5 * rho * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            b.u[EN * len + c] = ek + p / (5.0 / 3.0 - 1.0);
+        }
+        let fl = Fluid {
+            name: "gas".into(),
+            kind: FluidKind::Adiabatic,
+            gamma: 5.0 / 3.0,
+            cs_iso: 0.0,
+            var0: 0,
+            nvar: 5,
+            density_floor: 0.0,
+            pressure_floor: 0.0,
+            freezing_smooth: 0.1,
+        };
+        (dom, b, fl)
+    }
+
+    /// A sweep done as the cells near the faces normal to `e` and then the others (the
+    /// order of the overlapped exchange) gives the bits of the whole sweep, and the two
+    /// parts cover every interior cell once; also for blocks thinner than twice the depth.
+    #[test]
+    fn a_sweep_in_two_parts_is_the_whole_sweep() {
+        for n in [[24, 20, 16], [40, 7, 9], [5, 12, 6]] {
+            for d in 0..3 {
+                for e in (0..3).filter(|&e| e != d) {
+                    let (dom, b0, fl) = random_block(n, 0x9e37_79b9_7f4a_7c15 ^ (n[1] * 10 + d * 3 + e) as u64);
+                    let mut work = SweepWork::default();
+                    let mut whole = b0.clone();
+                    let mut fc = FloorCount::default();
+                    let lim = Limiter::VanLeer;
+                    sweep_block(
+                        &dom,
+                        &mut whole,
+                        &fl,
+                        d,
+                        0.1 / n[d] as f64,
+                        lim,
+                        &mut work,
+                        &mut fc,
+                        None,
+                        Part::All,
+                        &mut || {},
+                    );
+                    let mut parts = b0.clone();
+                    let mut calls = 0;
+                    for part in [Part::Faces { e, depth: NG }, Part::Inner { e, depth: NG }] {
+                        sweep_block(
+                            &dom,
+                            &mut parts,
+                            &fl,
+                            d,
+                            0.1 / n[d] as f64,
+                            lim,
+                            &mut work,
+                            &mut fc,
+                            None,
+                            part,
+                            &mut || calls += 1,
+                        );
+                    }
+                    assert!(calls > 0);
+                    // Interior cells: the same bits (an x sweep passes rows as one long
+                    // line and leaves scratch values in the ghosts between them).
+                    let mut changed = 0;
+                    b0.for_interior(|i, j, k, c| {
+                        for v in 0..5 {
+                            let (a, p) = (whole.u[v * whole.geom.len + c], parts.u[v * whole.geom.len + c]);
+                            assert_eq!(
+                                a.to_bits(),
+                                p.to_bits(),
+                                "n {n:?} d {d} e {e}: var {v} cell {i} {j} {k}"
+                            );
+                            changed += (a != b0.u[v * whole.geom.len + c]) as usize;
+                        }
+                    });
+                    assert!(changed > 0, "the sweep changed nothing");
+                    // The faces part alone changes exactly the cells within NG of the faces.
+                    let mut faces = b0.clone();
+                    sweep_block(
+                        &dom,
+                        &mut faces,
+                        &fl,
+                        d,
+                        0.1 / n[d] as f64,
+                        lim,
+                        &mut work,
+                        &mut fc,
+                        None,
+                        Part::Faces { e, depth: NG },
+                        &mut || {},
+                    );
+                    let g = &b0.geom;
+                    b0.for_interior(|i, j, k, c| {
+                        let l = [i, j, k][e] - g.ng[e];
+                        let near = l < NG || l + NG >= g.n[e];
+                        let same = (0..5).all(|v| faces.u[v * g.len + c] == b0.u[v * g.len + c]);
+                        let done = (0..5).all(|v| faces.u[v * g.len + c] == whole.u[v * g.len + c]);
+                        assert!(if near { done } else { same }, "n {n:?} d {d} e {e}: cell {i} {j} {k}");
+                    });
+                }
             }
         }
     }

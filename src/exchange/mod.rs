@@ -221,8 +221,30 @@ impl GhostExchange {
         depth: usize,
         signs: &[f64],
     ) {
+        self.exchange_overlapped(comm, d, corners, arrays, vars, depth, signs, |_, _| {});
+    }
+
+    /// Like [`GhostExchange::exchange_vars`], running `work` on the arrays while the messages
+    /// travel: after the sends are packed, the receives and sends posted and the local and
+    /// physical ghosts filled, and before the wait for the messages and the unpacking.
+    /// `work` must not change the cells the exchange sends (the interior within `depth` of
+    /// the faces normal to `d`) nor read the ghosts along `d`; it gets a `poll` to call now
+    /// and then, which tests the messages so that the MPI library moves them on.
+    #[allow(clippy::too_many_arguments)]
+    pub fn exchange_overlapped<T: AsRef<[f64]> + AsMut<[f64]>>(
+        &mut self,
+        comm: &SimpleCommunicator,
+        d: usize,
+        corners: bool,
+        arrays: &mut [T],
+        vars: std::ops::Range<usize>,
+        depth: usize,
+        signs: &[f64],
+        work: impl FnOnce(&mut [T], &mut dyn FnMut()),
+    ) {
         let depth = depth.min(self.depth);
         if !self.active[d] || depth == 0 || vars.is_empty() {
+            work(arrays, &mut || {});
             return;
         }
         let slab = self.slab_len(d, corners, vars.len(), depth);
@@ -275,14 +297,39 @@ impl GhostExchange {
                         .immediate_send_with_tag(sc, &p.buf[..], tag),
                 );
             }
-            // Local copies overlap the messages.
+            // Local copies and physical boundaries overlap the messages (they fill other
+            // ghost slabs than the messages do, from interior cells).
             for s in &plan.local {
                 copy_box(&geom, arrays, s.src, s.dst, vars.clone(), len, &sr[s.side], &gr[s.side]);
             }
-            for r in reqs {
+            for &(b, side, kind) in &plan.physical {
+                physical_fill(
+                    &geom,
+                    arrays[b].as_mut(),
+                    vars.clone(),
+                    len,
+                    d,
+                    side,
+                    kind,
+                    &gr[side],
+                    signs,
+                );
+            }
+            let mut reqs: SmallVec<[_; 8]> = reqs.into_iter().map(Some).collect();
+            let mut sreqs: SmallVec<[_; 8]> = sreqs.into_iter().map(Some).collect();
+            let mut poll = || {
+                for q in reqs.iter_mut() {
+                    *q = q.take().and_then(|r| r.test().err());
+                }
+                for q in sreqs.iter_mut() {
+                    *q = q.take().and_then(|r| r.test().err());
+                }
+            };
+            work(arrays, &mut poll);
+            for r in reqs.into_iter().flatten() {
                 r.wait();
             }
-            for r in sreqs {
+            for r in sreqs.into_iter().flatten() {
                 r.wait();
             }
         });
@@ -300,19 +347,6 @@ impl GhostExchange {
                     &p.buf[o..],
                 );
             }
-        }
-        for &(b, side, kind) in &plan.physical {
-            physical_fill(
-                &geom,
-                arrays[b].as_mut(),
-                vars.clone(),
-                len,
-                d,
-                side,
-                kind,
-                &gr[side],
-                signs,
-            );
         }
         self.plans[d] = plan;
     }
