@@ -293,6 +293,8 @@ pub struct Sim<'c> {
     pub sweep_s: [f64; 3],
     /// Wall seconds spent writing outputs.
     pub io_s: f64,
+    /// The fields of this rank's blocks as an output writes them (kept between outputs).
+    out_bufs: Vec<Vec<f64>>,
     out_dir: PathBuf,
     base: String,
     /// The run's counters (what a checkpoint keeps besides the fields and particles).
@@ -630,6 +632,7 @@ impl<'c> Sim<'c> {
             exchange_s: 0.0,
             sweep_s: [0.0; 3],
             io_s: 0.0,
+            out_bufs: Vec::new(),
             out_dir,
             base,
             run: RunState::default(),
@@ -1497,6 +1500,7 @@ impl<'c> Sim<'c> {
             &self.blocks,
             self.parts.as_ref().map(|p| &p.blocks[..]),
             &meta,
+            &mut self.out_bufs,
         )
     }
 

@@ -108,6 +108,9 @@ pub fn temp_path(final_path: &Path) -> PathBuf {
 }
 
 /// Writes one GDF file of the state of `blocks` (this rank's) to `path`, collectively.
+/// `bufs` holds the fields of the blocks as they are written, kept by the caller from one
+/// output to the next (no allocation, no first touch of new memory per output).
+#[allow(clippy::too_many_arguments)]
 pub fn write_gdf(
     comm: &SimpleCommunicator,
     path: &Path,
@@ -116,9 +119,10 @@ pub fn write_gdf(
     blocks: &[Block],
     particles: Option<&[Particles]>,
     meta: &OutputMeta,
+    bufs: &mut Vec<Vec<f64>>,
 ) -> Result<(), RunError> {
     write_atomic(comm, path, |tmp| {
-        write_gdf_inner(comm, tmp, dom, fluids, blocks, particles, meta)
+        write_gdf_inner(comm, tmp, dom, fluids, blocks, particles, meta, bufs)
     })
 }
 
@@ -359,6 +363,7 @@ fn write_gdf_inner(
     blocks: &[Block],
     particles: Option<&[Particles]>,
     meta: &OutputMeta,
+    bufs: &mut Vec<Vec<f64>>,
 ) -> Result<(), RunError> {
     let ctx = |e: hdf5::Error| RunError::Other(format!("writing '{}': {e}", path.display()));
     let f = ParFile::create(comm, path).map_err(ctx)?;
@@ -427,7 +432,10 @@ fn write_gdf_inner(
     let grid = data.create_group("grid_0000000000").map_err(ctx)?;
     let shape = [dom.n[2], dom.n[1], dom.n[0]];
     let bufs_len: usize = blocks.first().map(|b| b.geom.n.iter().product()).unwrap_or(0);
-    let mut bufs: Vec<Vec<f64>> = blocks.iter().map(|_| vec![0.0; bufs_len]).collect();
+    bufs.resize_with(blocks.len(), Vec::new);
+    for buf in bufs.iter_mut() {
+        buf.resize(bufs_len, 0.0);
+    }
     for fd in &defs {
         for (b, buf) in blocks.iter().zip(bufs.iter_mut()) {
             fill_field(b, fluids, fd, buf);
@@ -452,29 +460,52 @@ fn write_gdf_inner(
 
 /// The interior values of one output field of block `b`, x fastest.
 fn fill_field(b: &Block, fluids: &Fluids, fd: &FieldDef, out: &mut [f64]) {
-    let len = b.geom.len;
+    let g = &b.geom;
+    let (len, n0) = (g.len, g.n[0]);
     let u = &b.u;
+    // One interior row of variable `v` from flat index `r`.
+    let row = |v: usize, r: usize| &u[v * len + r..v * len + r + n0];
     let mut o = 0;
-    b.for_interior(|_, _, _, c| {
-        let rho = u[(fd.var0 + RHO) * len + c];
-        out[o] = match fd.kind {
-            Quantity::Density => rho,
-            Quantity::Velocity(q) => u[(fd.var0 + MX + q) * len + c] / rho,
-            Quantity::Pressure(fi) => {
-                let fl = &fluids.list[fi];
-                let m = [0, 1, 2].map(|q| u[(fd.var0 + MX + q) * len + c]);
-                let e = if fl.nvar > EN { u[(fd.var0 + EN) * len + c] } else { 0.0 };
-                let eb = if fl.kind == crate::config::FluidKind::Ionized {
-                    b.magnetic_energy(fluids.mhd, c)
-                } else {
-                    0.0
-                };
-                fl.pressure(rho, m, e - eb)
+    for k in g.ng[2]..g.ng[2] + g.n[2] {
+        for j in g.ng[1]..g.ng[1] + g.n[1] {
+            let r = g.idx(g.ng[0], j, k);
+            let dst = &mut out[o..o + n0];
+            o += n0;
+            let rho = row(fd.var0 + RHO, r);
+            match fd.kind {
+                Quantity::Density => dst.copy_from_slice(rho),
+                Quantity::Velocity(q) => {
+                    for ((x, &m), &rho) in dst.iter_mut().zip(row(fd.var0 + MX + q, r)).zip(rho) {
+                        *x = m / rho;
+                    }
+                }
+                Quantity::Pressure(fi) => {
+                    let fl = &fluids.list[fi];
+                    let (mx, my, mz) = (row(fd.var0 + MX, r), row(fd.var0 + MX + 1, r), row(fd.var0 + MX + 2, r));
+                    let ionized = fl.kind == crate::config::FluidKind::Ionized;
+                    if fl.nvar > EN && !ionized {
+                        let e = &row(fd.var0 + EN, r)[..n0];
+                        let (rho, mx, my, mz) = (&rho[..n0], &mx[..n0], &my[..n0], &mz[..n0]);
+                        for i in 0..n0 {
+                            dst[i] = fl.pressure(rho[i], [mx[i], my[i], mz[i]], e[i]);
+                        }
+                    } else {
+                        for (i, x) in dst.iter_mut().enumerate() {
+                            let c = r + i;
+                            let e = if fl.nvar > EN { u[(fd.var0 + EN) * len + c] } else { 0.0 };
+                            let eb = if ionized { b.magnetic_energy(fluids.mhd, c) } else { 0.0 };
+                            *x = fl.pressure(rho[i], [mx[i], my[i], mz[i]], e - eb);
+                        }
+                    }
+                }
+                Quantity::Magnetic(q) => {
+                    for (i, x) in dst.iter_mut().enumerate() {
+                        *x = b.b_centre(fd.var0, r + i)[q];
+                    }
+                }
             }
-            Quantity::Magnetic(q) => b.b_centre(fd.var0, c)[q],
-        };
-        o += 1;
-    });
+        }
+    }
 }
 
 /// Names of the output fields of a scene (for the XDMF index).
