@@ -810,12 +810,23 @@ impl<'c> Sim<'c> {
             crate::mhd::cell_centred(&b.geom, dom.active, &b.u[bv * len..(bv + 3) * len], &mut self.bcen);
             for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
                 let bc = (fl.kind == FluidKind::Ionized).then_some(&self.bcen[..]);
-                if let Some(bc) = bc {
-                    // The field step since the last sweep changed the thermal pressure.
-                    mhd_floors(b, fl, dom.active, Some(d), bc, &mut self.floors[fi]);
-                }
-                let fc = &mut self.floors[fi];
-                sweep_block(dom, b, fl, d, dt, lim, &mut self.work, fc, bc, Part::All, &mut || {});
+                // For the ionized fluid, floors before the sweep too: the field step since the
+                // last sweep changed the thermal pressure.
+                let (fc, before) = (&mut self.floors[fi], bc.is_some());
+                sweep_block(
+                    dom,
+                    b,
+                    fl,
+                    d,
+                    dt,
+                    lim,
+                    &mut self.work,
+                    fc,
+                    bc,
+                    Part::All,
+                    &mut || {},
+                    before,
+                );
             }
         }
         self.exchange_s += (t1 - t0).as_secs_f64();
@@ -898,7 +909,7 @@ impl<'c> Sim<'c> {
                 let len = b.geom.len;
                 self.bcen.resize(3 * len, 0.0);
                 crate::mhd::cell_centred(&b.geom, dom.active, &b.u[bv * len..(bv + 3) * len], &mut self.bcen);
-                mhd_floors(b, fl, dom.active, None, &self.bcen, &mut self.floors[fi]);
+                mhd_floors(b, fl, &self.bcen, &mut self.floors[fi]);
             }
         }
     }
@@ -2121,7 +2132,7 @@ fn sweep_blocks(
     let lim = setup.cfg.scheme.limiter;
     for b in blocks.iter_mut() {
         for (fl, fc) in setup.fluids.list.iter().zip(floors.iter_mut()) {
-            sweep_block(&setup.dom, b, fl, d, dt, lim, work, fc, None, part, poll);
+            sweep_block(&setup.dom, b, fl, d, dt, lim, work, fc, None, part, poll, false);
         }
     }
 }

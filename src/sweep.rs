@@ -7,7 +7,7 @@
 
 use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
-use crate::mesh::Domain;
+use crate::mesh::{BlockGeom, Domain};
 use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Ionized, Isothermal, Limiter, Lines, Workspace};
 use smallvec::SmallVec;
 use std::ops::Range;
@@ -80,6 +80,13 @@ impl Part {
 /// in the cells of `part` (which must not restrict `d` itself). `bcen` is the cell-centred
 /// magnetic field of the block (3 components of block layout), which the ionized fluid
 /// needs. `poll` is called after each set of lines (to let messages progress).
+///
+/// The floors are applied to each set of lines right after the kernel advanced it, while
+/// its cells are in cache (the same cells and the same rule as a pass over the block after
+/// the sweep: every cell is read by its own set of lines only). With `floors_before`, they
+/// are applied to the lines' cells, and the three ghost cells at each end, before the kernel
+/// too: after a field step, which changes the thermal pressure (see [`mhd_floors`]; only the
+/// interior cells are counted).
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_block(
     dom: &Domain,
@@ -93,28 +100,40 @@ pub fn sweep_block(
     bcen: Option<&[f64]>,
     part: Part,
     poll: &mut dyn FnMut(),
+    floors_before: bool,
 ) {
     debug_assert!(!matches!(part, Part::Faces { e, .. } | Part::Inner { e, .. } if e == d));
     let smooth = fl.freezing_smooth;
-    let dtdx = dt / dom.dx[d];
+    let fs = FloorSet {
+        fl,
+        d,
+        bcen,
+        on: fl.density_floor > 0.0 || fl.pressure_floor > 0.0,
+        before: floors_before,
+    };
+    let mut ghost = FloorCount::default();
+    let mut s = LineSweep {
+        limiter,
+        dtdx: dt / dom.dx[d],
+        work,
+        fs,
+        floors,
+        ghost: &mut ghost,
+    };
     match fl.kind {
         FluidKind::Adiabatic => {
             let e = Adiabatic {
                 gamma: fl.gamma,
                 smooth,
             };
-            for_lines::<5>(b, fl, d, part, poll, |u, len, vars, lines| {
-                rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work, None)
-            })
+            for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| s.run(&e, b, vars, lines, None))
         }
         FluidKind::Isothermal => {
             let e = Isothermal { cs: fl.cs_iso, smooth };
-            for_lines::<4>(b, fl, d, part, poll, |u, len, vars, lines| {
-                rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work, None)
-            })
+            for_lines::<4>(b, fl, d, part, poll, |b, vars, lines| s.run(&e, b, vars, lines, None))
         }
-        FluidKind::Dust => for_lines::<4>(b, fl, d, part, poll, |u, len, vars, lines| {
-            rtvd_lines(&Dust, limiter, u, len, vars, lines, dtdx, work, None)
+        FluidKind::Dust => for_lines::<4>(b, fl, d, part, poll, |b, vars, lines| {
+            s.run(&Dust, b, vars, lines, None)
         }),
         FluidKind::Ionized => {
             let e = Ionized {
@@ -123,24 +142,95 @@ pub fn sweep_block(
             };
             let bc = bcen.expect("the ionized fluid needs the cell-centred field");
             let avars = [d, (d + 1) % 3, (d + 2) % 3];
-            for_lines::<5>(b, fl, d, part, poll, |u, len, vars, lines| {
-                rtvd_lines(&e, limiter, u, len, vars, lines, dtdx, work, Some((bc, avars)))
+            for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
+                s.run(&e, b, vars, lines, Some((bc, avars)))
             })
         }
     }
-    if fl.density_floor > 0.0 || fl.pressure_floor > 0.0 {
+}
+
+/// The floors a sweep applies, and where.
+#[derive(Clone, Copy)]
+struct FloorSet<'a> {
+    fl: &'a Fluid,
+    d: usize,
+    bcen: Option<&'a [f64]>,
+    /// Whether the fluid has floors.
+    on: bool,
+    /// Whether they also act before the kernel.
+    before: bool,
+}
+
+/// One sweep's kernel settings and floor counters, applied set of lines by set of lines.
+struct LineSweep<'a> {
+    limiter: Limiter,
+    dtdx: f64,
+    work: &'a mut SweepWork,
+    fs: FloorSet<'a>,
+    floors: &'a mut FloorCount,
+    ghost: &'a mut FloorCount,
+}
+
+impl LineSweep<'_> {
+    /// Floors before (if asked), the kernel, floors after, on the set of lines `lines`.
+    fn run<const N: usize, E: crate::rtvd::LineFlux<N>>(
+        &mut self,
+        eos: &E,
+        b: &mut Block,
+        vars: &[usize; N],
+        lines: &Lines,
+        aux: Option<(&[f64], [usize; 3])>,
+    ) {
+        let fs = self.fs;
         let g = b.geom.clone();
-        for kr in part.ranges(2, g.n[2]) {
-            for k in kr.start + g.ng[2]..kr.end + g.ng[2] {
-                for jr in part.ranges(1, g.n[1]) {
-                    for j in jr.start + g.ng[1]..jr.end + g.ng[1] {
-                        for ir in part.ranges(0, g.n[0]) {
-                            let r = g.idx(g.ng[0], j, k);
-                            floor_cells(b, fl, r + ir.start..r + ir.end, bcen, floors);
-                        }
-                    }
-                }
+        if fs.on && fs.before {
+            tile_runs(&g, fs.d, lines, 3, |r, inside| {
+                let count = if inside { &mut *self.floors } else { &mut *self.ghost };
+                floor_cells(b, fs.fl, r, fs.bcen, count)
+            });
+        }
+        rtvd_lines(
+            eos,
+            self.limiter,
+            &mut b.u,
+            g.len,
+            vars,
+            lines,
+            self.dtdx,
+            self.work,
+            aux,
+        );
+        if fs.on {
+            tile_runs(&g, fs.d, lines, 0, |r, _| {
+                floor_cells(b, fs.fl, r, fs.bcen, self.floors)
+            });
+        }
+    }
+}
+
+/// Calls `f(run, interior)` for the runs of contiguous cells of the set of lines `lines` of
+/// a sweep along `d`, widened by `ext` ghost cells along `d` at both ends (`interior` tells
+/// the runs of interior cells from those of ghosts). An x sweep's set is whole interior rows
+/// passed as one line; a y or z sweep's set is lanes of interior x cells.
+fn tile_runs(g: &BlockGeom, d: usize, lines: &Lines, ext: usize, mut f: impl FnMut(Range<usize>, bool)) {
+    if d == 0 {
+        let (n0, nt0) = (g.n[0], g.nt[0]);
+        let first = lines.base + lines.l0;
+        let rows = (lines.l1 - lines.l0 + nt0 - n0) / nt0;
+        for m in 0..rows {
+            let r = first + m * nt0;
+            if ext > 0 {
+                f(r - ext..r, false);
             }
+            f(r..r + n0, true);
+            if ext > 0 {
+                f(r + n0..r + n0 + ext, false);
+            }
+        }
+    } else {
+        for l in lines.l0 - ext..lines.l1 + ext {
+            let s = lines.base + l * lines.stride;
+            f(s..s + lines.lanes, (lines.l0..lines.l1).contains(&l));
         }
     }
 }
@@ -226,7 +316,7 @@ fn for_lines<const N: usize>(
     d: usize,
     part: Part,
     poll: &mut dyn FnMut(),
-    mut kernel: impl FnMut(&mut [f64], usize, &[usize; N], &Lines),
+    mut kernel: impl FnMut(&mut Block, &[usize; N], &Lines),
 ) {
     let g = b.geom.clone();
     let vars: [usize; N] = std::array::from_fn(|v| var_map(fl, d, v));
@@ -254,7 +344,7 @@ fn for_lines<const N: usize>(
                         l0: 4,
                         l1: 4 + end - start,
                     };
-                    kernel(&mut b.u, g.len, &vars, &lines);
+                    kernel(b, &vars, &lines);
                     poll();
                 }
             }
@@ -280,7 +370,7 @@ fn for_lines<const N: usize>(
                             l0: g.ng[d],
                             l1: g.ng[d] + g.n[d],
                         };
-                        kernel(&mut b.u, g.len, &vars, &lines);
+                        kernel(b, &vars, &lines);
                         poll();
                     }
                 }
@@ -316,43 +406,18 @@ pub fn apply_floors(b: &mut Block, fl: &Fluid, c: usize, floors: &mut FloorCount
     }
 }
 
-/// Raises the ionized fluid `fl` of block `b` to its floors in its interior cells and, with
-/// `along = Some(d)`, the three ghost layers along d that a sweep along d reads: the
-/// constrained-transport step changes the field, and with it the thermal pressure
-/// E - rho v^2/2 - B^2/2, after the fluid sweep that applied the floors. `bcen` is the
-/// cell-centred field, complete in those cells. Ghost cells hold copies of their owners'
-/// cells, so the same rule gives them the same values; only interior cells are counted.
-pub fn mhd_floors(
-    b: &mut Block,
-    fl: &Fluid,
-    active: [bool; 3],
-    along: Option<usize>,
-    bcen: &[f64],
-    floors: &mut FloorCount,
-) {
+/// Raises the ionized fluid `fl` of block `b` to its floors in its interior cells after a
+/// field step (which changes the thermal pressure E - rho v^2/2 - B^2/2); `bcen` is the
+/// cell-centred field, complete in those cells.
+pub fn mhd_floors(b: &mut Block, fl: &Fluid, bcen: &[f64], floors: &mut FloorCount) {
     if fl.density_floor <= 0.0 && fl.pressure_floor <= 0.0 {
         return;
     }
     let g = b.geom.clone();
-    let range = |e: usize| {
-        let x = if along == Some(e) && active[e] { 3 } else { 0 };
-        g.ng[e] - x..g.ng[e] + g.n[e] + x
-    };
-    let interior = |e: usize, i: usize| i >= g.ng[e] && i < g.ng[e] + g.n[e];
-    let mut ghost = FloorCount::default();
-    let xr = range(0);
-    for k in range(2) {
-        for j in range(1) {
-            let r = g.idx(0, j, k);
-            let row = r + xr.start..r + xr.end;
-            if interior(1, j) && interior(2, k) {
-                let i = r + g.ng[0]..r + g.ng[0] + g.n[0];
-                floor_cells(b, fl, row.start..i.start, Some(bcen), &mut ghost);
-                floor_cells(b, fl, i.clone(), Some(bcen), floors);
-                floor_cells(b, fl, i.end..row.end, Some(bcen), &mut ghost);
-            } else {
-                floor_cells(b, fl, row, Some(bcen), &mut ghost);
-            }
+    for k in g.ng[2]..g.ng[2] + g.n[2] {
+        for j in g.ng[1]..g.ng[1] + g.n[1] {
+            let r = g.idx(g.ng[0], j, k);
+            floor_cells(b, fl, r..r + g.n[0], Some(bcen), floors);
         }
     }
 }
@@ -360,20 +425,12 @@ pub fn mhd_floors(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{Boundary, Decomposition, NG};
+    use crate::mesh::{Decomposition, NG};
 
     /// A block of `n` cells (one block of a periodic unit box) holding a random adiabatic
     /// state, ghosts included, and its domain and fluid.
     fn random_block(n: [usize; 3], seed: u64) -> (Domain, Block, Fluid) {
-        let dom = Domain {
-            ndim: 3,
-            n,
-            lo: [0.0; 3],
-            hi: [1.0; 3],
-            dx: n.map(|x| 1.0 / x as f64),
-            active: n.map(|x| x > 1),
-            bc: [[Boundary::Periodic; 2]; 3],
-        };
+        let dom = Domain::periodic_unit_box(n);
         let dec = Decomposition::new(&dom, Some(&[1, 1, 1]), 1).unwrap();
         let mut b = Block::new(dec.blocks[0].clone(), 5);
         let mut x = seed;
@@ -419,38 +476,30 @@ mod tests {
                 for e in (0..3).filter(|&e| e != d) {
                     let (dom, b0, fl) = random_block(n, 0x9e37_79b9_7f4a_7c15 ^ (n[1] * 10 + d * 3 + e) as u64);
                     let mut work = SweepWork::default();
-                    let mut whole = b0.clone();
                     let mut fc = FloorCount::default();
-                    let lim = Limiter::VanLeer;
-                    sweep_block(
-                        &dom,
-                        &mut whole,
-                        &fl,
-                        d,
-                        0.1 / n[d] as f64,
-                        lim,
-                        &mut work,
-                        &mut fc,
-                        None,
-                        Part::All,
-                        &mut || {},
-                    );
-                    let mut parts = b0.clone();
-                    let mut calls = 0;
-                    for part in [Part::Faces { e, depth: NG }, Part::Inner { e, depth: NG }] {
+                    let dt = 0.1 / n[d] as f64;
+                    let mut sweep = |b: &mut Block, part: Part, poll: &mut dyn FnMut()| {
                         sweep_block(
                             &dom,
-                            &mut parts,
+                            b,
                             &fl,
                             d,
-                            0.1 / n[d] as f64,
-                            lim,
+                            dt,
+                            Limiter::VanLeer,
                             &mut work,
                             &mut fc,
                             None,
                             part,
-                            &mut || calls += 1,
-                        );
+                            poll,
+                            false,
+                        )
+                    };
+                    let mut whole = b0.clone();
+                    sweep(&mut whole, Part::All, &mut || {});
+                    let mut parts = b0.clone();
+                    let mut calls = 0;
+                    for part in [Part::Faces { e, depth: NG }, Part::Inner { e, depth: NG }] {
+                        sweep(&mut parts, part, &mut || calls += 1);
                     }
                     assert!(calls > 0);
                     // Interior cells: the same bits (an x sweep passes rows as one long
@@ -470,19 +519,7 @@ mod tests {
                     assert!(changed > 0, "the sweep changed nothing");
                     // The faces part alone changes exactly the cells within NG of the faces.
                     let mut faces = b0.clone();
-                    sweep_block(
-                        &dom,
-                        &mut faces,
-                        &fl,
-                        d,
-                        0.1 / n[d] as f64,
-                        lim,
-                        &mut work,
-                        &mut fc,
-                        None,
-                        Part::Faces { e, depth: NG },
-                        &mut || {},
-                    );
+                    sweep(&mut faces, Part::Faces { e, depth: NG }, &mut || {});
                     let g = &b0.geom;
                     b0.for_interior(|i, j, k, c| {
                         let l = [i, j, k][e] - g.ng[e];

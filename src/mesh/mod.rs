@@ -87,6 +87,20 @@ impl Domain {
         }
     }
 
+    /// The periodic unit box of `n` cells (for tests).
+    #[cfg(test)]
+    pub(crate) fn periodic_unit_box(n: [usize; 3]) -> Domain {
+        Domain {
+            ndim: 3,
+            n,
+            lo: [0.0; 3],
+            hi: [1.0; 3],
+            dx: n.map(|x| 1.0 / x as f64),
+            active: n.map(|x| x > 1),
+            bc: [[Boundary::Periodic; 2]; 3],
+        }
+    }
+
     /// Total number of cells.
     pub fn ncells(&self) -> u64 {
         self.n.iter().map(|&x| x as u64).product()
@@ -307,15 +321,7 @@ mod tests {
     use super::*;
 
     fn dom(n: [usize; 3]) -> Domain {
-        Domain {
-            ndim: 3,
-            n,
-            lo: [0.0; 3],
-            hi: [1.0; 3],
-            dx: n.map(|x| 1.0 / x as f64),
-            active: n.map(|x| x > 1),
-            bc: [[Boundary::Periodic; 2]; 3],
-        }
+        Domain::periodic_unit_box(n)
     }
 
     #[test]
