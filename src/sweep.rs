@@ -1,9 +1,10 @@
 //! Dimensional splitting: one directional sweep of one fluid over one block.
 //!
 //! The sweep hands the RTVD kernel its lines in place in the block array (see
-//! [`crate::rtvd::Lines`]): an x sweep one plane of interior rows at a time, a y sweep the
-//! interior x cells of a plane as lanes, a z sweep those of a row of planes. Floors are
-//! applied to the interior afterwards, when the fluid has any.
+//! [`crate::rtvd::Lines`]), in tiles sized for the L2 cache: an x sweep a few interior rows
+//! of a plane as one line, a y or z sweep lanes of interior x cells of a plane or row of
+//! planes. Floors, when the fluid has any, act on each tile as the kernel advances it. A
+//! sweep may advance only a part of the block ([`Part`]), for the overlapped exchange.
 
 use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
@@ -528,6 +529,138 @@ mod tests {
                         let done = (0..5).all(|v| faces.u[v * g.len + c] == whole.u[v * g.len + c]);
                         assert!(if near { done } else { same }, "n {n:?} d {d} e {e}: cell {i} {j} {k}");
                     });
+                }
+            }
+        }
+    }
+
+    /// The floors of a sweep, applied set of lines by set of lines (before the kernel for the
+    /// ionized fluid, after it for all), give the bits and floor counts of the passes over
+    /// the whole block they replace: the ionized fluid's pass over the interior and 3 ghost
+    /// layers along d before the sweep, then a sweep without floors, then a pass over the
+    /// interior. Also for a sweep in the two parts of the overlapped exchange.
+    #[test]
+    fn floors_per_set_of_lines_are_the_floors_of_whole_passes() {
+        for kind in [
+            FluidKind::Adiabatic,
+            FluidKind::Ionized,
+            FluidKind::Dust,
+            FluidKind::Isothermal,
+        ] {
+            for n in [[24, 20, 16], [40, 7, 9], [5, 12, 6], [150, 9, 5], [30, 1, 1]] {
+                for d in (0..3).filter(|&d| n[d] > 1) {
+                    let (dom, mut b0, mut fl) = random_block(n, 0x1234_5678 ^ (n[0] * 7 + d) as u64);
+                    fl.kind = kind;
+                    if kind == FluidKind::Isothermal {
+                        fl.cs_iso = 0.7;
+                    }
+                    // Floors that fire in a good part of the cells.
+                    fl.density_floor = 0.8;
+                    fl.pressure_floor = if kind.has_energy() { 0.9 } else { 0.0 };
+                    let g = b0.geom.clone();
+                    let len = g.len;
+                    let mut x = 99u64 + d as u64;
+                    let bc: Vec<f64> = (0..3 * len)
+                        .map(|_| {
+                            x ^= x << 13;
+                            x ^= x >> 7;
+                            x ^= x << 17;
+                            0.6 * ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+                        })
+                        .collect();
+                    let ionized = kind == FluidKind::Ionized;
+                    if ionized {
+                        for c in 0..len {
+                            b0.u[EN * len + c] += 0.5 * (bc[c].powi(2) + bc[len + c].powi(2) + bc[2 * len + c].powi(2));
+                        }
+                    }
+                    let bcen = ionized.then_some(&bc[..]);
+                    let dt = 0.3 / n[d] as f64;
+                    let mut work = SweepWork::default();
+                    let mut sweep = |b: &mut Block, fl: &Fluid, fc: &mut FloorCount, part: Part, before: bool| {
+                        sweep_block(
+                            &dom,
+                            b,
+                            fl,
+                            d,
+                            dt,
+                            Limiter::VanLeer,
+                            &mut work,
+                            fc,
+                            bcen,
+                            part,
+                            &mut || {},
+                            before,
+                        )
+                    };
+                    let mut tiles = b0.clone();
+                    let mut ft = FloorCount::default();
+                    sweep(&mut tiles, &fl, &mut ft, Part::All, ionized);
+                    // The whole-block passes.
+                    let mut whole = b0.clone();
+                    let (mut fw, mut ghost) = (FloorCount::default(), FloorCount::default());
+                    if ionized {
+                        for k in g.ng[2]..g.ng[2] + g.n[2] {
+                            for j in g.ng[1]..g.ng[1] + g.n[1] {
+                                for l in g.ng[d] - 3..g.ng[d] + g.n[d] + 3 {
+                                    let inside = l >= g.ng[d] && l < g.ng[d] + g.n[d];
+                                    let count = if inside { &mut fw } else { &mut ghost };
+                                    if d == 0 {
+                                        let c = g.idx(l, j, k);
+                                        floor_cells(&mut whole, &fl, c..c + 1, bcen, count);
+                                    } else if d == 1 && j == g.ng[1] {
+                                        let r = g.idx(g.ng[0], l, k);
+                                        floor_cells(&mut whole, &fl, r..r + g.n[0], bcen, count);
+                                    } else if d == 2 && k == g.ng[2] {
+                                        let r = g.idx(g.ng[0], j, l);
+                                        floor_cells(&mut whole, &fl, r..r + g.n[0], bcen, count);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    let mut bare = fl.clone();
+                    (bare.density_floor, bare.pressure_floor) = (0.0, 0.0);
+                    sweep(&mut whole, &bare, &mut FloorCount::default(), Part::All, false);
+                    for k in g.ng[2]..g.ng[2] + g.n[2] {
+                        for j in g.ng[1]..g.ng[1] + g.n[1] {
+                            let r = g.idx(g.ng[0], j, k);
+                            floor_cells(&mut whole, &fl, r..r + g.n[0], bcen, &mut fw);
+                        }
+                    }
+                    assert!(
+                        ft.density > 0 && (ft.pressure > 0 || !kind.has_energy()),
+                        "{kind:?}: {ft:?}"
+                    );
+                    assert_eq!(
+                        (ft.density, ft.pressure),
+                        (fw.density, fw.pressure),
+                        "{kind:?} n {n:?} d {d}"
+                    );
+                    let same = |a: &Block, what: &str| {
+                        b0.for_interior(|i, j, k, c| {
+                            for v in 0..5 {
+                                let (p, q) = (a.u[v * len + c], whole.u[v * len + c]);
+                                assert_eq!(
+                                    p.to_bits(),
+                                    q.to_bits(),
+                                    "{what} {kind:?} n {n:?} d {d}: var {v} cell {i} {j} {k}"
+                                );
+                            }
+                        })
+                    };
+                    same(&tiles, "per set of lines");
+                    if !ionized {
+                        for e in (0..3).filter(|&e| e != d && n[e] > 1) {
+                            let mut parts = b0.clone();
+                            let mut fp = FloorCount::default();
+                            for part in [Part::Faces { e, depth: NG }, Part::Inner { e, depth: NG }] {
+                                sweep(&mut parts, &fl, &mut fp, part, false);
+                            }
+                            assert_eq!((fp.density, fp.pressure), (fw.density, fw.pressure));
+                            same(&parts, "in two parts");
+                        }
+                    }
                 }
             }
         }

@@ -226,10 +226,13 @@ impl GhostExchange {
 
     /// Like [`GhostExchange::exchange_vars`], running `work` on the arrays while the messages
     /// travel: after the sends are packed, the receives and sends posted and the local and
-    /// physical ghosts filled, and before the wait for the messages and the unpacking.
-    /// `work` must not change the cells the exchange sends (the interior within `depth` of
-    /// the faces normal to `d`) nor read the ghosts along `d`; it gets a `poll` to call now
-    /// and then, which tests the messages so that the MPI library moves them on.
+    /// physical ghosts filled, and before the wait for the messages and the unpacking. So
+    /// the cells the exchange reads (the interior within `depth` of the faces normal to `d`,
+    /// with `corners` their transverse ghosts too) must be final before the call, and `work`
+    /// must neither change them nor read or write the ghosts along `d` (a write there would
+    /// survive on local and physical faces and be overwritten on remote ones). `work` gets a
+    /// `poll` to call now and then, which tests the messages so that the MPI library moves
+    /// them on.
     #[allow(clippy::too_many_arguments)]
     pub fn exchange_overlapped<T: AsRef<[f64]> + AsMut<[f64]>>(
         &mut self,
@@ -297,8 +300,10 @@ impl GhostExchange {
                         .immediate_send_with_tag(sc, &p.buf[..], tag),
                 );
             }
-            // Local copies and physical boundaries overlap the messages (they fill other
-            // ghost slabs than the messages do, from interior cells).
+            // Local copies and physical boundaries overlap the messages: they fill other
+            // ghost slabs than the messages do, from interior cells (blocks are at least as
+            // thick as the ghost depth, so the layers a physical face copies from are never
+            // ghosts this exchange fills).
             for s in &plan.local {
                 copy_box(&geom, arrays, s.src, s.dst, vars.clone(), len, &sr[s.side], &gr[s.side]);
             }
