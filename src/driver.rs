@@ -727,11 +727,11 @@ impl<'c> Sim<'c> {
             let even = self.step.is_multiple_of(2);
             for d in order {
                 if even {
-                    self.fluid_sweep(d, dt);
+                    self.mhd_fluid_sweep(d, dt);
                     self.ct_sweep(d, dt);
                 } else {
                     self.ct_sweep(d, dt);
-                    self.fluid_sweep(d, dt);
+                    self.mhd_fluid_sweep(d, dt);
                 }
             }
             if even {
@@ -785,7 +785,7 @@ impl<'c> Sim<'c> {
     /// The sweep of every fluid along `d` in a scene with a magnetic field, after the ghosts
     /// it needs: all of them (edges and corners too: the cell-centred field of a ghost cell
     /// reads faces of its neighbours), the ionized fluid reading the cell-centred field.
-    fn fluid_sweep(&mut self, d: usize, dt: f64) {
+    fn mhd_fluid_sweep(&mut self, d: usize, dt: f64) {
         let nvar = self.setup.fluids.nvar;
         if !self.setup.dom.active[d] || nvar == 0 {
             return;
@@ -812,7 +812,8 @@ impl<'c> Sim<'c> {
                 let bc = (fl.kind == FluidKind::Ionized).then_some(&self.bcen[..]);
                 // For the ionized fluid, floors before the sweep too: the field step since the
                 // last sweep changed the thermal pressure.
-                let (fc, before) = (&mut self.floors[fi], bc.is_some());
+                let floors_before = bc.is_some();
+                let (fc, work) = (&mut self.floors[fi], &mut self.work);
                 sweep_block(
                     dom,
                     b,
@@ -820,12 +821,12 @@ impl<'c> Sim<'c> {
                     d,
                     dt,
                     lim,
-                    &mut self.work,
+                    work,
                     fc,
                     bc,
                     Part::All,
                     &mut || {},
-                    before,
+                    floors_before,
                 );
             }
         }
