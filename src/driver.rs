@@ -727,10 +727,10 @@ impl<'c> Sim<'c> {
             let even = self.step.is_multiple_of(2);
             for d in order {
                 if even {
-                    self.mhd_fluid_sweep(d, dt);
-                    self.ct_sweep(d, dt);
+                    let field_ghosts = self.mhd_fluid_sweep(d, dt);
+                    self.ct_sweep(d, dt, field_ghosts);
                 } else {
-                    self.ct_sweep(d, dt);
+                    self.ct_sweep(d, dt, false);
                     self.mhd_fluid_sweep(d, dt);
                 }
             }
@@ -785,10 +785,12 @@ impl<'c> Sim<'c> {
     /// The sweep of every fluid along `d` in a scene with a magnetic field, after the ghosts
     /// it needs: all of them (edges and corners too: the cell-centred field of a ghost cell
     /// reads faces of its neighbours), the ionized fluid reading the cell-centred field.
-    fn mhd_fluid_sweep(&mut self, d: usize, dt: f64) {
+    /// Returns whether it ran, and so left the ghosts of the face field that a field step
+    /// along `d` reads current (the sweep does not change the field).
+    fn mhd_fluid_sweep(&mut self, d: usize, dt: f64) -> bool {
         let nvar = self.setup.fluids.nvar;
         if !self.setup.dom.active[d] || nvar == 0 {
-            return;
+            return false;
         }
         let t0 = Instant::now();
         let bv = self
@@ -832,6 +834,7 @@ impl<'c> Sim<'c> {
         }
         self.exchange_s += (t1 - t0).as_secs_f64();
         self.sweep_s[d] += t1.elapsed().as_secs_f64();
+        true
     }
 
     /// The fluid sweeps of a step without a magnetic field, along the active directions of
@@ -916,8 +919,11 @@ impl<'c> Sim<'c> {
     }
 
     /// The constrained-transport step of the field along `d` (also along an inactive `d`,
-    /// whose constraint part acts), with the velocity of the ionized fluid.
-    fn ct_sweep(&mut self, d: usize, dt: f64) {
+    /// whose constraint part acts), with the velocity of the ionized fluid. With
+    /// `field_ghosts` the ghosts of the face field are current to the depth this step reads
+    /// (a fluid sweep along `d` just exchanged them, and deeper): only the velocity's are
+    /// exchanged.
+    fn ct_sweep(&mut self, d: usize, dt: f64, field_ghosts: bool) {
         let t0 = Instant::now();
         let bv = self.setup.fluids.mhd.unwrap();
         let gas = self
@@ -928,8 +934,9 @@ impl<'c> Sim<'c> {
             .find(|f| f.kind == FluidKind::Ionized)
             .expect("[mhd] has an ionized fluid");
         // The velocity v_d of the interior cells into the scratch variable after the field,
-        // then the ghosts of both: one layer across d (with corners along d after it), three
-        // layers along d (the reach of the limited upwind flux).
+        // then the ghosts of both (of the velocity alone after a fluid sweep along d): one
+        // layer across d (with corners along d after it), three layers along d (the reach of
+        // the limited upwind flux).
         let (rho, m, vs) = (gas.var0 + RHO, gas.var0 + MX + d, bv + 3);
         for b in self.blocks.iter_mut() {
             let g = &b.geom;
@@ -943,9 +950,10 @@ impl<'c> Sim<'c> {
                 }
             }
         }
-        self.field_ghosts_across(d, bv..bv + 4);
+        let vars = if field_ghosts { vs..vs + 1 } else { bv..bv + 4 };
+        self.field_ghosts_across(d, vars.clone());
         self.exch
-            .exchange_vars(self.comm, d, true, &mut self.blocks, bv..bv + 4, 3, &self.signs[d]);
+            .exchange_vars(self.comm, d, true, &mut self.blocks, vars, 3, &self.signs[d]);
         let t1 = Instant::now();
         let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
         for b in self.blocks.iter_mut() {
