@@ -724,14 +724,31 @@ impl<'c> Sim<'c> {
         if self.setup.fluids.mhd.is_some() {
             // Fluid and field steps per direction, in the adjoint order on odd steps
             // (F_x M_x F_y M_y F_z M_z, then M_z F_z M_y F_y M_x F_x): second order.
+            // A field step followed by a fluid sweep (along its own direction on odd steps,
+            // along the next one on even steps) runs while the fluid's ghosts for that sweep
+            // travel: it does not change the fluid.
             let even = self.step.is_multiple_of(2);
+            let active = self.setup.dom.active;
+            let mut ops: SmallVec<[(bool, usize); 6]> = SmallVec::new();
             for d in order {
                 if even {
-                    let field_ghosts = self.mhd_fluid_sweep(d, dt);
-                    self.ct_sweep(d, dt, field_ghosts);
+                    ops.extend([(true, d), (false, d)]);
                 } else {
-                    self.ct_sweep(d, dt, false);
-                    self.mhd_fluid_sweep(d, dt);
+                    ops.extend([(false, d), (true, d)]);
+                }
+            }
+            ops.retain(|&mut (fluid, d)| !fluid || active[d]);
+            // The direction along which the last fluid sweep left the field's ghosts current.
+            let mut field_ghosts = None;
+            let mut fluid_ghosts = false;
+            for (i, &(fluid, d)) in ops.iter().enumerate() {
+                if fluid {
+                    self.mhd_fluid_sweep(d, dt, fluid_ghosts);
+                    (field_ghosts, fluid_ghosts) = (Some(d), false);
+                } else {
+                    let next_fluid = ops.get(i + 1).filter(|op| op.0).map(|op| op.1);
+                    self.ct_sweep(d, dt, field_ghosts == Some(d), next_fluid);
+                    (field_ghosts, fluid_ghosts) = (None, next_fluid.is_some());
                 }
             }
             if even {
@@ -785,13 +802,12 @@ impl<'c> Sim<'c> {
     /// The sweep of every fluid along `d` in a scene with a magnetic field, after the ghosts
     /// it needs: all of them (edges and corners too: the cell-centred field of a ghost cell
     /// reads faces of its neighbours), the ionized fluid reading the cell-centred field.
-    /// Returns whether it ran, and so left the ghosts of the face field that a field step
-    /// along `d` reads current (the sweep does not change the field).
-    fn mhd_fluid_sweep(&mut self, d: usize, dt: f64) -> bool {
-        let nvar = self.setup.fluids.nvar;
-        if !self.setup.dom.active[d] || nvar == 0 {
-            return false;
-        }
+    /// With `fluid_ghosts` the fluids' ghosts along `d` are current (exchanged during the
+    /// field step before): only the field's are exchanged. It leaves the ghosts of the face
+    /// field that a field step along `d` reads current (the sweep does not change the
+    /// field). Only for an active `d`.
+    fn mhd_fluid_sweep(&mut self, d: usize, dt: f64, fluid_ghosts: bool) {
+        debug_assert!(self.setup.dom.active[d] && self.setup.fluids.nvar > 0);
         let t0 = Instant::now();
         let bv = self
             .setup
@@ -802,8 +818,9 @@ impl<'c> Sim<'c> {
         // one layer of face ghosts across d first, then everything along d (the kernel reads
         // three ghost layers, the field of the third its fourth face).
         self.field_ghosts_across(d, bv..bv + 3);
+        let vars = if fluid_ghosts { bv..bv + 3 } else { 0..bv + 3 };
         self.exch
-            .exchange_vars(self.comm, d, true, &mut self.blocks, 0..bv + 3, NG, &self.signs[d]);
+            .exchange_vars(self.comm, d, true, &mut self.blocks, vars, NG, &self.signs[d]);
         let t1 = Instant::now();
         let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
         for b in self.blocks.iter_mut() {
@@ -834,7 +851,6 @@ impl<'c> Sim<'c> {
         }
         self.exchange_s += (t1 - t0).as_secs_f64();
         self.sweep_s[d] += t1.elapsed().as_secs_f64();
-        true
     }
 
     /// The fluid sweeps of a step without a magnetic field, along the active directions of
@@ -922,8 +938,9 @@ impl<'c> Sim<'c> {
     /// whose constraint part acts), with the velocity of the ionized fluid. With
     /// `field_ghosts` the ghosts of the face field are current to the depth this step reads
     /// (a fluid sweep along `d` just exchanged them, and deeper): only the velocity's are
-    /// exchanged.
-    fn ct_sweep(&mut self, d: usize, dt: f64, field_ghosts: bool) {
+    /// exchanged. With `next_fluid = Some(e)` a fluid sweep along `e` follows: the fluids'
+    /// ghosts along `e` (the step does not change the fluids) are exchanged while it runs.
+    fn ct_sweep(&mut self, d: usize, dt: f64, field_ghosts: bool, next_fluid: Option<usize>) {
         let t0 = Instant::now();
         let bv = self.setup.fluids.mhd.unwrap();
         let gas = self
@@ -955,15 +972,48 @@ impl<'c> Sim<'c> {
         self.exch
             .exchange_vars(self.comm, d, true, &mut self.blocks, vars, 3, &self.signs[d]);
         let t1 = Instant::now();
-        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
-        for b in self.blocks.iter_mut() {
-            let len = b.geom.len;
-            let g = b.geom.clone();
-            let (faces, vd) = b.u[bv * len..(bv + 4) * len].split_at_mut(3 * len);
-            crate::mhd::ct::ct_step(&g, dom.active, dom.dx, faces, vd, d, dt, lim, &mut self.ct_work);
-        }
         self.exchange_s += (t1 - t0).as_secs_f64();
-        self.sweep_s[d] += t1.elapsed().as_secs_f64();
+        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
+        let ct_work = &mut self.ct_work;
+        let mut step_blocks = |blocks: &mut [Block], poll: &mut dyn FnMut()| {
+            for b in blocks.iter_mut() {
+                let len = b.geom.len;
+                let g = b.geom.clone();
+                let (faces, vd) = b.u[bv * len..(bv + 4) * len].split_at_mut(3 * len);
+                crate::mhd::ct::ct_step(&g, dom.active, dom.dx, faces, vd, d, dt, lim, ct_work);
+                poll();
+            }
+        };
+        let Some(e) = next_fluid else {
+            step_blocks(&mut self.blocks, &mut || {});
+            self.sweep_s[d] += t1.elapsed().as_secs_f64();
+            return;
+        };
+        let nvar = self.setup.fluids.nvar;
+        let mut step_s = 0.0;
+        self.exch.exchange_overlapped(
+            self.comm,
+            e,
+            false,
+            &mut self.blocks,
+            0..nvar,
+            NG,
+            &self.signs[e],
+            |blocks, poll| {
+                // Time in `poll` (the MPI library moving messages) counts as exchange.
+                let mut poll_s = 0.0;
+                let mut timed_poll = || {
+                    let t = Instant::now();
+                    poll();
+                    poll_s += t.elapsed().as_secs_f64();
+                };
+                let t = Instant::now();
+                step_blocks(blocks, &mut timed_poll);
+                step_s = t.elapsed().as_secs_f64() - poll_s;
+            },
+        );
+        self.sweep_s[d] += step_s;
+        self.exchange_s += t1.elapsed().as_secs_f64() - step_s;
     }
 
     /// Orders each block's particles by cell, so that the kicks walk the grid in memory

@@ -276,3 +276,23 @@ fn sedov_3d_mixed_faces() {
         L3D,
     );
 }
+
+#[test]
+fn mhd_blast_3d_mixed_faces() {
+    // Fluid and field steps in 3D, the fluids' ghosts exchanged during the field steps, and
+    // the floors firing (low beta); outflow faces along y.
+    matrix(
+        "mhd blast 3-D 16^3 periodic x, outflow y, periodic z",
+        "mhd_blast",
+        &[
+            "domain.n=[16,16,16]",
+            "domain.lo=[-0.5,-0.5,-0.5]",
+            "domain.hi=[0.5,0.5,0.5]",
+            r#"domain.boundary=["periodic","outflow","periodic"]"#,
+            "problem.beta=0.0251",
+            "time.t_end=0.2",
+            "output.dt=0.05",
+        ],
+        L3D,
+    );
+}
