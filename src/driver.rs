@@ -878,28 +878,17 @@ impl<'c> Sim<'c> {
             };
             let faces = Part::Faces { e, depth: NG };
             sweep_blocks(setup, &mut self.blocks, d, dt, faces, work, floors, &mut || {});
-            let mut inner_s = 0.0;
             let t1 = Instant::now();
-            self.exch.exchange_overlapped(
+            let inner_s = fluids_exchange_overlapped(
+                &mut self.exch,
                 self.comm,
-                e,
-                false,
                 &mut self.blocks,
-                0..nvar,
-                NG,
+                e,
+                nvar,
                 &self.signs[e],
                 |blocks, poll| {
-                    // Time in `poll` (the MPI library moving messages) counts as exchange.
-                    let mut poll_s = 0.0;
-                    let mut timed_poll = || {
-                        let t = Instant::now();
-                        poll();
-                        poll_s += t.elapsed().as_secs_f64();
-                    };
-                    let t = Instant::now();
                     let inner = Part::Inner { e, depth: NG };
-                    sweep_blocks(setup, blocks, d, dt, inner, work, floors, &mut timed_poll);
-                    inner_s = t.elapsed().as_secs_f64() - poll_s;
+                    sweep_blocks(setup, blocks, d, dt, inner, work, floors, poll);
                 },
             );
             let ex = t1.elapsed().as_secs_f64() - inner_s;
@@ -990,27 +979,14 @@ impl<'c> Sim<'c> {
             return;
         };
         let nvar = self.setup.fluids.nvar;
-        let mut step_s = 0.0;
-        self.exch.exchange_overlapped(
+        let step_s = fluids_exchange_overlapped(
+            &mut self.exch,
             self.comm,
-            e,
-            false,
             &mut self.blocks,
-            0..nvar,
-            NG,
+            e,
+            nvar,
             &self.signs[e],
-            |blocks, poll| {
-                // Time in `poll` (the MPI library moving messages) counts as exchange.
-                let mut poll_s = 0.0;
-                let mut timed_poll = || {
-                    let t = Instant::now();
-                    poll();
-                    poll_s += t.elapsed().as_secs_f64();
-                };
-                let t = Instant::now();
-                step_blocks(blocks, &mut timed_poll);
-                step_s = t.elapsed().as_secs_f64() - poll_s;
-            },
+            step_blocks,
         );
         self.sweep_s[d] += step_s;
         self.exchange_s += t1.elapsed().as_secs_f64() - step_s;
@@ -2173,6 +2149,35 @@ fn floor_totals(comm: &SimpleCommunicator, sim: &Sim) -> std::collections::BTree
         .enumerate()
         .map(|(i, f)| (f.name.clone(), [global[2 * i], global[2 * i + 1]]))
         .collect()
+}
+
+/// The ghost exchange of the fluids' `nvar` variables along `e` (4 layers, no corners) with
+/// `work` running on the blocks while the messages travel ([`GhostExchange::exchange_overlapped`]).
+/// Returns the seconds of `work` without its calls of `poll`: the time the MPI library
+/// spends moving messages counts as exchange.
+#[allow(clippy::too_many_arguments)]
+fn fluids_exchange_overlapped(
+    exch: &mut GhostExchange,
+    comm: &SimpleCommunicator,
+    blocks: &mut [Block],
+    e: usize,
+    nvar: usize,
+    signs: &[f64],
+    work: impl FnOnce(&mut [Block], &mut dyn FnMut()),
+) -> f64 {
+    let mut work_s = 0.0;
+    exch.exchange_overlapped(comm, e, false, blocks, 0..nvar, NG, signs, |blocks, poll| {
+        let mut poll_s = 0.0;
+        let mut timed_poll = || {
+            let t = Instant::now();
+            poll();
+            poll_s += t.elapsed().as_secs_f64();
+        };
+        let t = Instant::now();
+        work(blocks, &mut timed_poll);
+        work_s = t.elapsed().as_secs_f64() - poll_s;
+    });
+    work_s
 }
 
 /// The sweep along `d` of every fluid of `blocks` (no magnetic field) in the cells of
