@@ -751,8 +751,9 @@ impl<'c> Sim<'c> {
                     (field_ghosts, fluid_ghosts) = (None, next_fluid.is_some());
                 }
             }
-            if even {
-                // The step ended with a field step: the upper faces of each block's last
+            if ops.last().is_some_and(|op| !op.0) {
+                // The step ended with a field step (every even step; an odd one when x is
+                // inactive, its field step along x coming last): the upper faces of each block's last
                 // cells (owned by the next block) are brought up to date and the floors
                 // applied to the new field, so that the time step, the outputs and the next
                 // step see the same state on any decomposition.
@@ -978,13 +979,14 @@ impl<'c> Sim<'c> {
             self.sweep_s[d] += t1.elapsed().as_secs_f64();
             return;
         };
-        let nvar = self.setup.fluids.nvar;
+        // The fluids' variables only (0..bv): the field and the velocity after them are this
+        // step's own.
         let step_s = fluids_exchange_overlapped(
             &mut self.exch,
             self.comm,
             &mut self.blocks,
             e,
-            nvar,
+            bv,
             &self.signs[e],
             step_blocks,
         );
@@ -2151,7 +2153,7 @@ fn floor_totals(comm: &SimpleCommunicator, sim: &Sim) -> std::collections::BTree
         .collect()
 }
 
-/// The ghost exchange of the fluids' `nvar` variables along `e` (4 layers, no corners) with
+/// The ghost exchange of variables `0..nvar` (the fluids'; with a field, those before it) along `e` (4 layers, no corners) with
 /// `work` running on the blocks while the messages travel ([`GhostExchange::exchange_overlapped`]).
 /// Returns the seconds of `work` without its calls of `poll`: the time the MPI library
 /// spends moving messages counts as exchange.

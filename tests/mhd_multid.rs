@@ -337,3 +337,86 @@ seed = 5
         }
     }
 }
+
+/// A magnetized gas in a box with x inactive (n = [1, 32, 32]): odd steps end with the field
+/// step along x, and the floors of the field's change must act then too. Dust particles with
+/// back-reaction (sticking on) stir a gas whose pressure sits at its floor; after every step (an output
+/// each) the pressure is at or above the floor, and 2 ranks give the bits of 1.
+#[test]
+fn floors_hold_after_every_step_with_x_inactive() {
+    use common::particles::write_file;
+    let scene = r#"
+[problem]
+name = "dust_in_gas"
+rho_gas = 1.0
+v_gas = 0.5
+p_gas = 0.01
+b_gas = [1.0, 2.0, 1.5]
+
+[domain]
+n = [1, 32, 32]
+lo = [0.0, 0.0, 0.0]
+hi = [1.0, 1.0, 1.0]
+boundary = ["periodic", "periodic", "periodic"]
+
+[time]
+t_end = 1.0
+max_steps = 12
+cfl = 0.8
+
+[fluids.gas]
+kind = "ionized"
+gamma = 1.6666666666666667
+pressure_floor = 0.01
+
+[mhd]
+
+[particles]
+kernel = "cic"
+drag = "constant"
+stopping_time = 0.1
+backreaction = true
+
+[particles.sticking]
+mode = "radius"
+radius_cells = 1.0
+
+[particles.init]
+kind = "random"
+count = 1600
+velocity_spread = 1.0
+mass = 6.25e-6
+seed = 2026
+
+[output]
+dir = "out/dust_in_gas"
+every = 1
+"#;
+    let d = tmp();
+    let f = write_file(d.path(), "scene.toml", scene);
+    let mut runs = Vec::new();
+    for (ranks, blocks) in [(1, "[1,1,1]"), (2, "[1,2,1]")] {
+        let dir = tmp();
+        let b = format!("domain.blocks={blocks}");
+        run_ok(ranks, &f, &[&b], dir.path());
+        let files = numbered_outputs(dir.path(), "dust_in_gas");
+        assert_eq!(files.len(), 13, "one output a step");
+        let sm = summary(dir.path());
+        assert!(
+            sm["floors"]["gas"][1].as_u64().unwrap() > 0,
+            "the pressure floor never fired: {sm}"
+        );
+        for file in &files {
+            let pmin = field(file, "gas_pressure").into_iter().fold(f64::INFINITY, f64::min);
+            assert!(
+                pmin >= 0.01 * (1.0 - 1e-12),
+                "{}: pressure {pmin} below the floor 0.01",
+                file.display()
+            );
+        }
+        runs.push((files, dir));
+    }
+    for (a, b) in runs[0].0.iter().zip(&runs[1].0) {
+        assert_bitwise(a, b, "x inactive: 1 rank vs 2 ranks");
+    }
+}
