@@ -801,8 +801,9 @@ impl<'c> Sim<'c> {
     }
 
     /// The sweep of every fluid along `d` in a scene with a magnetic field, after the ghosts
-    /// it needs: all of them (edges and corners too: the cell-centred field of a ghost cell
-    /// reads faces of its neighbours), the ionized fluid reading the cell-centred field.
+    /// it needs: the fluids' along `d`, the field's along `d` with edges and corners (the
+    /// cell-centred field of a ghost cell reads faces of its neighbours), the ionized fluid
+    /// reading the cell-centred field.
     /// With `fluid_ghosts` the fluids' ghosts along `d` are current (exchanged during the
     /// field step before): only the field's are exchanged. It leaves the ghosts of the face
     /// field that a field step along `d` reads current (the sweep does not change the
@@ -2153,11 +2154,10 @@ fn floor_totals(comm: &SimpleCommunicator, sim: &Sim) -> std::collections::BTree
         .collect()
 }
 
-/// The ghost exchange of variables `0..nvar` (the fluids'; with a field, those before it) along `e` (4 layers, no corners) with
-/// `work` running on the blocks while the messages travel ([`GhostExchange::exchange_overlapped`]).
-/// Returns the seconds of `work` without its calls of `poll`: the time the MPI library
-/// spends moving messages counts as exchange.
-#[allow(clippy::too_many_arguments)]
+/// The ghost exchange of variables `0..nvar` (the fluids'; with a field, those before it)
+/// along `e` (4 layers, no corners) with `work` running on the blocks while the messages
+/// travel ([`GhostExchange::exchange_overlapped`]). Returns the seconds of `work` without
+/// its calls of `poll`: the time the MPI library spends moving messages counts as exchange.
 fn fluids_exchange_overlapped(
     exch: &mut GhostExchange,
     comm: &SimpleCommunicator,
