@@ -738,17 +738,15 @@ impl<'c> Sim<'c> {
                 }
             }
             ops.retain(|&mut (fluid, d)| !fluid || active[d]);
-            // The direction along which the last fluid sweep left the field's ghosts current.
-            let mut field_ghosts = None;
-            let mut fluid_ghosts = false;
             for (i, &(fluid, d)) in ops.iter().enumerate() {
+                let prev = i.checked_sub(1).map(|j| ops[j]);
                 if fluid {
-                    self.mhd_fluid_sweep(d, dt, fluid_ghosts);
-                    (field_ghosts, fluid_ghosts) = (Some(d), false);
+                    // After a field step, which exchanged the fluids' ghosts for this sweep.
+                    self.mhd_fluid_sweep(d, dt, prev.is_some_and(|p| !p.0));
                 } else {
+                    // After a fluid sweep along d the field's ghosts are current.
                     let next_fluid = ops.get(i + 1).filter(|op| op.0).map(|op| op.1);
-                    self.ct_sweep(d, dt, field_ghosts == Some(d), next_fluid);
-                    (field_ghosts, fluid_ghosts) = (None, next_fluid.is_some());
+                    self.ct_sweep(d, dt, prev == Some((true, d)), next_fluid);
                 }
             }
             if ops.last().is_some_and(|op| !op.0) {
