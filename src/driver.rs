@@ -149,6 +149,9 @@ impl Setup {
             }
         );
         s += &format!("scheme       RTVD, limiter = {}\n", self.cfg.scheme.limiter.name());
+        if self.fluids.list.iter().any(|f| f.hlld) {
+            s += "  ionized    MUSCL-Hancock sweeps with the HLLD flux (mhd.flux = \"hlld\")\n";
+        }
         for f in &self.fluids.list {
             s += &format!("fluid        {} ({:?}", f.name, f.kind);
             match f.kind {

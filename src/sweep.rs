@@ -9,6 +9,7 @@
 use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
 use crate::mesh::{BlockGeom, Domain};
+use crate::mhd::hlld::hlld_lines;
 use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Ionized, Isothermal, Limiter, Lines, Workspace};
 use smallvec::SmallVec;
 use std::ops::Range;
@@ -143,9 +144,18 @@ pub fn sweep_block(
             };
             let bc = bcen.expect("the ionized fluid needs the cell-centred field");
             let avars = [d, (d + 1) % 3, (d + 2) % 3];
-            for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
-                s.run(&e, b, vars, lines, Some((bc, avars)))
-            })
+            if fl.hlld {
+                let (gamma, dtdx) = (fl.gamma, s.dtdx);
+                for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
+                    s.run_with(b, lines, |u, len, work| {
+                        hlld_lines(gamma, limiter, u, len, vars, lines, dtdx, &mut work.hlld, bc, avars)
+                    })
+                })
+            } else {
+                for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
+                    s.run(&e, b, vars, lines, Some((bc, avars)))
+                })
+            }
         }
     }
 }
@@ -173,7 +183,7 @@ struct LineSweep<'a> {
 }
 
 impl LineSweep<'_> {
-    /// Floors before (if asked), the kernel, floors after, on the set of lines `lines`.
+    /// Floors before (if asked), the RTVD kernel, floors after, on the set of lines `lines`.
     fn run<const N: usize, E: crate::rtvd::LineFlux<N>>(
         &mut self,
         eos: &E,
@@ -182,6 +192,15 @@ impl LineSweep<'_> {
         lines: &Lines,
         aux: Option<(&[f64], [usize; 3])>,
     ) {
+        let (limiter, dtdx) = (self.limiter, self.dtdx);
+        self.run_with(b, lines, |u, len, work| {
+            rtvd_lines(eos, limiter, u, len, vars, lines, dtdx, work, aux)
+        });
+    }
+
+    /// Floors before (if asked), `kernel(u, vstride, work)`, floors after, on the set of
+    /// lines `lines`.
+    fn run_with(&mut self, b: &mut Block, lines: &Lines, kernel: impl FnOnce(&mut [f64], usize, &mut SweepWork)) {
         let fs = self.fs;
         let g = b.geom.clone();
         if fs.on && fs.before {
@@ -190,17 +209,7 @@ impl LineSweep<'_> {
                 floor_cells(b, fs.fl, r, fs.bcen, count)
             });
         }
-        rtvd_lines(
-            eos,
-            self.limiter,
-            &mut b.u,
-            g.len,
-            vars,
-            lines,
-            self.dtdx,
-            self.work,
-            aux,
-        );
+        kernel(&mut b.u, g.len, self.work);
         if fs.on {
             tile_runs(&g, fs.d, lines, 0, |r, _| {
                 floor_cells(b, fs.fl, r, fs.bcen, self.floors)
@@ -463,6 +472,7 @@ mod tests {
             density_floor: 0.0,
             pressure_floor: 0.0,
             freezing_smooth: 0.1,
+            hlld: false,
         };
         (dom, b, fl)
     }

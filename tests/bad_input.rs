@@ -739,6 +739,24 @@ fn mhd_tables_and_fluids_must_match() {
         &["reflecting faces are not available with [mhd]"],
     );
     reject_file_sets(
+        "HLLD sweeps in two dimensions",
+        MHD,
+        &[
+            "domain.n=[16,16]",
+            "domain.lo=[0,0]",
+            "domain.hi=[1,1]",
+            "domain.boundary=[\"periodic\",\"periodic\"]",
+            "mhd.flux=\"hlld\"",
+        ],
+        &["mhd.flux = \"hlld\" is for one-dimensional runs", "mhd.flux = \"rtvd\""],
+    );
+    reject_file_sets(
+        "unknown [mhd] flux",
+        MHD,
+        &["mhd.flux=\"roe\""],
+        &["mhd.flux", "rtvd, hlld"],
+    );
+    reject_file_sets(
         "ionized fluid without gamma",
         &MHD.replace("gamma = 2.0\n", ""),
         &[],

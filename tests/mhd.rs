@@ -16,11 +16,23 @@ fn run_tube(
     ranks: usize,
     blocks: usize,
 ) -> (Vec<[f64; 7]>, std::path::PathBuf, tempfile::TempDir) {
+    run_tube_flux(name, n, ranks, blocks, "rtvd")
+}
+
+/// [`run_tube`] with the ionized fluid's sweeps given by `mhd.flux = flux`.
+fn run_tube_flux(
+    name: &str,
+    n: usize,
+    ranks: usize,
+    blocks: usize,
+    flux: &str,
+) -> (Vec<[f64; 7]>, std::path::PathBuf, tempfile::TempDir) {
     let dir = tmp();
     let sets = [
         format!("domain.n=[{n}]"),
         format!("domain.blocks=[{blocks}]"),
         "output.dt=1e9".to_string(),
+        format!("mhd.flux=\"{flux}\""),
     ];
     let s: Vec<&str> = sets.iter().map(|x| x.as_str()).collect();
     run_ok(ranks, &problem(name), &s, dir.path());
@@ -123,13 +135,38 @@ fn rj2a_plateaus_and_convergence() {
     tube_against_exact("rj2a", &rj2a_exact(), 0.2);
 }
 
+/// With the HLLD sweeps (`mhd.flux = "hlld"`, MUSCL–Hancock, van Leer) every plateau of both
+/// tubes at N = 512 within 2%, RJ2a's two narrow ones included (measured: 1.51% and 1.18% on
+/// the plateaus of 12 and 13 cells; Brio–Wu 0.42% at most), every plateau at N = 1024 within
+/// 1%, and the density error falling from N = 256 to 512.
+#[test]
+fn tubes_with_hlld_hold_every_plateau_at_512() {
+    for (name, ex, t) in [("brio_wu", brio_wu_compound(), 0.1), ("rj2a", rj2a_exact(), 0.2)] {
+        let (w, _, _d) = run_tube_flux(name, 512, 2, 2, "hlld");
+        check_plateaus(&format!("{name} HLLD N=512"), &w, &ex, t, 0.02, 1.0);
+        let (w1024, _, _d1) = run_tube_flux(name, 1024, 2, 2, "hlld");
+        check_plateaus(&format!("{name} HLLD N=1024"), &w1024, &ex, t, 0.01, 1.0);
+        let e512 = l1_density(&w, &ex, t);
+        let (w256, _, _d2) = run_tube_flux(name, 256, 2, 2, "hlld");
+        let e256 = l1_density(&w256, &ex, t);
+        println!("{name} HLLD L1(rho): N=256 {e256:.3e}, N=512 {e512:.3e}");
+        assert!(e512 < 0.8 * e256 && e512 < 1e-2, "L1 {e256} -> {e512}");
+    }
+}
+
 #[test]
 fn tubes_do_not_depend_on_the_decomposition() {
-    for name in ["brio_wu", "rj2a"] {
-        let (_, f1, _d1) = run_tube(name, 256, 1, 1);
-        for (ranks, blocks) in [(2, 2), (4, 4), (2, 8)] {
-            let (_, f, _d) = run_tube(name, 256, ranks, blocks);
-            assert_bitwise(&f1, &f, &format!("{name}: 1 rank vs {ranks} ranks, {blocks} blocks"));
+    for flux in ["rtvd", "hlld"] {
+        for name in ["brio_wu", "rj2a"] {
+            let (_, f1, _d1) = run_tube_flux(name, 256, 1, 1, flux);
+            for (ranks, blocks) in [(2, 2), (4, 4), (2, 8)] {
+                let (_, f, _d) = run_tube_flux(name, 256, ranks, blocks, flux);
+                assert_bitwise(
+                    &f1,
+                    &f,
+                    &format!("{name} ({flux}): 1 rank vs {ranks} ranks, {blocks} blocks"),
+                );
+            }
         }
     }
 }
@@ -180,6 +217,16 @@ fn field_loop_div_b_and_decomposition() {
 /// 1.96 1.86 1.77, slow 2.0 2.09 2.12, entropy 1.77 1.93 2.01.
 #[test]
 fn linear_waves_converge_second_order() {
+    linear_waves_converge("rtvd");
+}
+
+/// The same with the HLLD sweeps. Measured orders (32->64->128->256): see the README.
+#[test]
+fn linear_waves_converge_second_order_with_hlld() {
+    linear_waves_converge("hlld");
+}
+
+fn linear_waves_converge(flux: &str) {
     let quantities = STATE_1D_FIELDS;
     for (wave, period) in [("fast", 0.5), ("alfven", 1.0), ("slow", 2.0), ("entropy", 1.0)] {
         let mut errs = vec![];
@@ -189,6 +236,7 @@ fn linear_waves_converge_second_order() {
                 format!("problem.wave=\"{wave}\""),
                 format!("time.t_end={period}"),
                 format!("domain.n=[{n}]"),
+                format!("mhd.flux=\"{flux}\""),
             ];
             let s: Vec<&str> = sets.iter().map(|x| x.as_str()).collect();
             run_ok(2, &problem("mhd_linear_wave"), &s, dir.path());
@@ -205,11 +253,11 @@ fn linear_waves_converge_second_order() {
         }
         let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
         let overall = (errs[0] / errs[3]).log2() / 3.0;
-        println!("{wave}: errors {errs:?}, orders {orders:.2?}, overall {overall:.2}");
-        assert!(errs[0] < 1e-7, "{wave}: error at N = 32 {}", errs[0]);
+        println!("{flux} {wave}: errors {errs:?}, orders {orders:.2?}, overall {overall:.2}");
+        assert!(errs[0] < 1e-7, "{flux} {wave}: error at N = 32 {}", errs[0]);
         assert!(
             orders.iter().all(|&o| o > 1.7) && overall > 1.8,
-            "{wave}: orders {orders:?}"
+            "{flux} {wave}: orders {orders:?}"
         );
     }
 }

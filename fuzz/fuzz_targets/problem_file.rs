@@ -77,6 +77,7 @@ const KEYS: &[&str] = &[
     "fluids.gas.freezing_smooth",
     "fluids.dust.kind",
     "mhd",
+    "mhd.flux",
     "output.dir",
     "output.name",
     "output.dt",

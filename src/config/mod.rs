@@ -298,7 +298,22 @@ impl FluidKind {
 /// kind "ionized". The initial field comes from the problem.
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-pub struct MhdCfg {}
+pub struct MhdCfg {
+    /// The interface flux of the ionized fluid's sweeps.
+    #[serde(default)]
+    pub flux: MhdFlux,
+}
+
+/// `[mhd] flux`: how the ionized fluid's sweeps compute their fluxes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MhdFlux {
+    /// The RTVD kernel, the fast speed as freezing speed (the default).
+    #[default]
+    Rtvd,
+    /// MUSCL–Hancock with the HLLD Riemann solver ([`crate::mhd::hlld`]).
+    Hlld,
+}
 
 /// `[fluids.<name>]`.
 #[derive(Debug, Clone, Deserialize)]
@@ -907,6 +922,15 @@ impl Config {
             return input_err(
                 "domain.boundary: reflecting faces are not available with [mhd] in this version; use \"periodic\" or \"outflow\"",
             );
+        }
+        if let Some(m) = &self.mhd {
+            let active = self.domain.n.iter().filter(|&&n| n > 1).count();
+            if m.flux == MhdFlux::Hlld && active > 1 {
+                return input_err(format!(
+                    "mhd.flux = \"hlld\" is for one-dimensional runs (domain.n = {:?} has {active} dimensions of more than one cell): in two and three dimensions the HLLD sweeps with the constrained-transport field steps lose the pressure's positivity (Orszag-Tang vortex); use mhd.flux = \"rtvd\" (the default)",
+                    self.domain.n
+                ));
+            }
         }
         if self.fluids.is_empty() && self.particles.is_none() {
             return input_err("no fluid and no particles: add a [fluids.<name>] table (e.g. [fluids.gas] kind = \"adiabatic\") or a [particles] table");

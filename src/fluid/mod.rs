@@ -36,6 +36,9 @@ pub struct Fluid {
     pub pressure_floor: f64,
     /// Freezing-speed smoothing in units of c_s.
     pub freezing_smooth: f64,
+    /// Whether the sweeps use the HLLD flux in place of the RTVD kernel (the ionized fluid
+    /// with `[mhd] flux = "hlld"`).
+    pub hlld: bool,
 }
 
 impl Fluid {
@@ -89,6 +92,8 @@ impl Fluids {
                 density_floor: f.density_floor,
                 pressure_floor: f.pressure_floor,
                 freezing_smooth: f.freezing_smooth,
+                hlld: f.kind == FluidKind::Ionized
+                    && cfg.mhd.as_ref().is_some_and(|m| m.flux == crate::config::MhdFlux::Hlld),
             });
             var0 += nvar;
         }

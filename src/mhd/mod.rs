@@ -1,6 +1,7 @@
 //! Magnetohydrodynamics: the face-centred magnetic field and its constrained transport.
 
 pub mod ct;
+pub mod hlld;
 pub mod waves;
 
 use crate::mesh::BlockGeom;

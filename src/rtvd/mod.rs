@@ -345,6 +345,8 @@ pub struct Workspace {
     /// Per packed cell: the velocity components before the step (fluids with a velocity
     /// bound).
     vel: Vec<f64>,
+    /// Scratch of the HLLD sweeps of the ionized fluid.
+    pub hlld: crate::mhd::hlld::HlldWork,
 }
 
 impl Workspace {
@@ -660,6 +662,7 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
         bad,
         rlim,
         vel,
+        ..
     } = ws;
     let (fr1, fl1) = (&mut fr1[..N * m], &mut fl1[..N * m]);
     let (fr, fl, flux) = (&mut fr[..N * m], &mut fl[..N * m], &mut flux[..N * m]);

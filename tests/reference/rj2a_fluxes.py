@@ -4,7 +4,8 @@
 Ryu & Jones (1995) test 2a at N = 512 has two plateaus of only 12 and 13 cells, between a
 rotational discontinuity and a slow shock. piernik-mpi's RTVD scheme (a Jin-Xin relaxation
 whose freezing speed is the fast speed: a Rusanov-class dissipation on every wave) holds them
-to 3.0% and 1.8% (tests/mhd.rs), against the 2% asked for. This script runs the same tube
+to 3.0% and 1.8% (tests/mhd.rs), against the 2% asked for; with `[mhd] flux = "hlld"` (HLLD
+fluid sweeps, the same constrained-transport field steps) to 1.5% and 1.2%. This script runs the same tube
 with a small independent 1D finite-volume MHD solver (numpy; piecewise-linear reconstruction
 of the primitive variables, SSP-RK2 or MUSCL-Hancock, CFL 0.8) and three interface fluxes --
 Rusanov (local Lax-Friedrichs), HLL (Davis speeds) and HLLD (Miyoshi & Kusano 2005, J. Comput.
@@ -16,8 +17,8 @@ The exact solution is Dai & Woodward's (1994) tabulated states and wave speeds (
 as in tests/common/mhd_exact.rs (rj2a_published); all of RJ2a's waves are discontinuities.
 
     python3 tests/reference/rj2a_fluxes.py              # N = 512 and 1024, ~30 s, one core
-    python3 tests/reference/rj2a_fluxes.py --piernik out/rj2a/rj2a_0001.h5
-                                                        # also score a piernik-mpi output (h5py)
+    python3 tests/reference/rj2a_fluxes.py --piernik out/rj2a/rj2a_0001.h5 ...
+                                                        # score piernik-mpi outputs instead (h5py)
 """
 import sys
 
@@ -329,9 +330,10 @@ def piernik(path):
 if __name__ == '__main__':
     args = sys.argv[1:]
     if '--piernik' in args:
-        p = args[args.index('--piernik') + 1]
-        W = piernik(p)
-        line(f'piernik-mpi N={W.shape[1]}', W)
+        for p in args[args.index('--piernik') + 1:]:
+            W = piernik(p)
+            line(f'{p} (N={W.shape[1]})', W)
+        sys.exit(0)
     for n in (512, 1024):
         print(f'N = {n}: the two narrowest plateaus, the largest deviation on the others')
         for flux in ('rusanov', 'hll', 'hlld'):

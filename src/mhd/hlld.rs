@@ -1,0 +1,305 @@
+//! The HLLD interface flux (Miyoshi & Kusano 2005, J. Comput. Phys. 208, 315) for the
+//! ionized fluid's sweeps: `[mhd] flux = "hlld"`, in place of the RTVD kernel.
+//!
+//! The RTVD kernel's relaxation has one freezing speed (the fast speed) for every wave, a
+//! Rusanov-class dissipation that smears the rotational discontinuities and slow shocks over
+//! 8-12 cells. HLLD resolves the five-wave fan (fast, Alfvén/rotational, contact) of the
+//! Riemann problem at each face, so that an isolated contact or rotational discontinuity is
+//! held exactly at first order.
+//!
+//! The sweep stays a step of the split scheme: the field is held at its cell-centred value
+//! during the fluid sweep and advanced by the constrained-transport steps
+//! ([`crate::mhd::ct`]). Of the HLLD fluxes only those of density, momentum and total energy
+//! are used. One sweep is a MUSCL–Hancock step: primitive variables (and the field)
+//! reconstructed piecewise linearly with the scheme's limiter, both face states of each cell
+//! advanced by half a step with the flux difference across the cell (the field fixed), then
+//! the HLLD flux of the two states at each face, with the normal field the mean of the two.
+//! A cell whose half-step face states would not have positive density and pressure uses its
+//! own state on both faces (first order).
+
+use crate::rtvd::{Limiter, Lines};
+
+/// Primitive state along a sweep: density, normal velocity, the two transverse velocities,
+/// thermal pressure, normal field, the two transverse field components.
+type Prim = [f64; 8];
+
+/// Scratch of the sweeps, sized once for the largest set of lines and reused.
+#[derive(Debug, Default, Clone)]
+pub struct HlldWork {
+    /// Primitive state of the packed cells (8 per cell, variable-major).
+    w: Vec<f64>,
+    /// Half-step state at the lower (`wm`) and upper (`wp`) face of each packed cell.
+    wm: Vec<f64>,
+    wp: Vec<f64>,
+    /// Flux of the 5 fluid variables through the upper face of each packed cell.
+    flux: Vec<f64>,
+}
+
+/// The fluid's conserved variables (density, normal and transverse momenta, total energy
+/// with the magnetic energy of the field `w[5..8]`) of the primitive state `w`.
+#[inline(always)]
+fn conserved(w: &Prim, gamma: f64) -> [f64; 5] {
+    let [rho, u, v, z, p, bn, b1, b2] = *w;
+    let e = p / (gamma - 1.0) + 0.5 * rho * (u * u + v * v + z * z) + 0.5 * (bn * bn + b1 * b1 + b2 * b2);
+    [rho, rho * u, rho * v, rho * z, e]
+}
+
+/// The fluid's flux along the sweep of the primitive state `w` (with its conserved `c`).
+#[inline(always)]
+fn flux_of(w: &Prim, c: &[f64; 5]) -> [f64; 5] {
+    let [rho, u, v, z, p, bn, b1, b2] = *w;
+    let pt = p + 0.5 * (bn * bn + b1 * b1 + b2 * b2);
+    let vb = u * bn + v * b1 + z * b2;
+    [
+        rho * u,
+        c[1] * u + pt - bn * bn,
+        c[2] * u - bn * b1,
+        c[3] * u - bn * b2,
+        (c[4] + pt) * u - bn * vb,
+    ]
+}
+
+/// The fast magnetosonic speed along the sweep.
+#[inline(always)]
+fn fast_speed(w: &Prim, gamma: f64) -> f64 {
+    let [rho, _, _, _, p, bn, b1, b2] = *w;
+    let a2 = (gamma * p / rho).max(0.0);
+    let b2s = (bn * bn + b1 * b1 + b2 * b2) / rho;
+    let s = a2 + b2s;
+    (0.5 * (s + (s * s - 4.0 * a2 * bn * bn / rho).max(0.0).sqrt())).sqrt()
+}
+
+/// The HLLD flux of the fluid variables between the states `l` and `r` (their normal field
+/// replaced by `bn`).
+pub fn hlld_flux(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> [f64; 5] {
+    let (mut l, mut r) = (*l, *r);
+    l[5] = bn;
+    r[5] = bn;
+    let (cl, cr) = (conserved(&l, gamma), conserved(&r, gamma));
+    let (fl, fr) = (flux_of(&l, &cl), flux_of(&r, &cr));
+    let cmax = fast_speed(&l, gamma).max(fast_speed(&r, gamma));
+    let sl = l[1].min(r[1]) - cmax;
+    let sr = l[1].max(r[1]) + cmax;
+    if sl >= 0.0 {
+        return fl;
+    }
+    if sr <= 0.0 {
+        return fr;
+    }
+    let bx2 = bn * bn;
+    let pt = |w: &Prim| w[4] + 0.5 * (bx2 + w[6] * w[6] + w[7] * w[7]);
+    let (ptl, ptr) = (pt(&l), pt(&r));
+    let (sdl, sdr) = (sl - l[1], sr - r[1]);
+    let den = sdr * r[0] - sdl * l[0];
+    let sm = (sdr * r[0] * r[1] - sdl * l[0] * l[1] - ptr + ptl) / den;
+    let pts = (sdr * r[0] * ptl - sdl * l[0] * ptr + l[0] * r[0] * sdr * sdl * (r[1] - l[1])) / den;
+    // The state between the fast wave of speed `s` and the Alfvén wave on one side:
+    // (rho, v1, v2, b1, b2, e, v.B).
+    let star = |w: &Prim, c: &[f64; 5], s: f64, sd: f64| -> [f64; 7] {
+        let rs = w[0] * sd / (s - sm);
+        let d = w[0] * sd * (s - sm) - bx2;
+        let (vs, zs, b1s, b2s) = if d.abs() < 1e-8 * pts {
+            (w[2], w[3], w[6], w[7])
+        } else {
+            let a = bn * (sm - w[1]) / d;
+            let f = (w[0] * sd * sd - bx2) / d;
+            (w[2] - w[6] * a, w[3] - w[7] * a, w[6] * f, w[7] * f)
+        };
+        let vb = w[1] * bn + w[2] * w[6] + w[3] * w[7];
+        let vbs = sm * bn + vs * b1s + zs * b2s;
+        let es = (sd * c[4] - pt(w) * w[1] + pts * sm + bn * (vb - vbs)) / (s - sm);
+        [rs, vs, zs, b1s, b2s, es, vbs]
+    };
+    let (stl, str_) = (star(&l, &cl, sl, sdl), star(&r, &cr, sr, sdr));
+    let cons = |st: &[f64; 7], v: f64, z: f64, e: f64| [st[0], st[0] * sm, st[0] * v, st[0] * z, e];
+    let ul_s = cons(&stl, stl[1], stl[2], stl[5]);
+    let ur_s = cons(&str_, str_[1], str_[2], str_[5]);
+    let add = |f: &[f64; 5], s: f64, a: &[f64; 5], b: &[f64; 5]| -> [f64; 5] {
+        std::array::from_fn(|k| f[k] + s * (a[k] - b[k]))
+    };
+    let fl_s = add(&fl, sl, &ul_s, &cl);
+    let fr_s = add(&fr, sr, &ur_s, &cr);
+    let (sql, sqr) = (stl[0].sqrt(), str_[0].sqrt());
+    let (sls, srs) = (sm - bn.abs() / sql, sm + bn.abs() / sqr);
+    if sls >= 0.0 {
+        return fl_s;
+    }
+    if srs <= 0.0 {
+        return fr_s;
+    }
+    if 0.5 * bx2 < 1e-12 * pts {
+        // No rotational waves: the two starred states meet at the contact.
+        return if sm >= 0.0 { fl_s } else { fr_s };
+    }
+    let sg = if bn >= 0.0 { 1.0 } else { -1.0 };
+    let is = 1.0 / (sql + sqr);
+    let vss = (sql * stl[1] + sqr * str_[1] + (str_[3] - stl[3]) * sg) * is;
+    let zss = (sql * stl[2] + sqr * str_[2] + (str_[4] - stl[4]) * sg) * is;
+    let b1ss = (sql * str_[3] + sqr * stl[3] + sql * sqr * (str_[1] - stl[1]) * sg) * is;
+    let b2ss = (sql * str_[4] + sqr * stl[4] + sql * sqr * (str_[2] - stl[2]) * sg) * is;
+    let vbss = sm * bn + vss * b1ss + zss * b2ss;
+    if sm >= 0.0 {
+        let e = stl[5] - sql * (stl[6] - vbss) * sg;
+        add(&fl_s, sls, &cons(&stl, vss, zss, e), &ul_s)
+    } else {
+        let e = str_[5] + sqr * (str_[6] - vbss) * sg;
+        add(&fr_s, srs, &cons(&str_, vss, zss, e), &ur_s)
+    }
+}
+
+/// Advances lines `lines.l0 .. lines.l1` of the block array `u` (the ionized fluid's
+/// variables `vars` in sweep order, `vstride` apart) by one MUSCL–Hancock step of `dt`
+/// (`dtdx = dt / dx`) with HLLD fluxes, in place. `bc` is the cell-centred field (same
+/// layout), `bvars` its normal and transverse components. The three lines beyond each end
+/// are read, not written.
+#[allow(clippy::too_many_arguments)]
+pub fn hlld_lines(
+    gamma: f64,
+    limiter: Limiter,
+    u: &mut [f64],
+    vstride: usize,
+    vars: &[usize; 5],
+    lines: &Lines,
+    dtdx: f64,
+    ws: &mut HlldWork,
+    bc: &[f64],
+    bvars: [usize; 3],
+) {
+    const EXT: usize = 3;
+    assert!(lines.l0 >= EXT && lines.l1 > lines.l0);
+    let (w, st) = (lines.lanes, lines.stride);
+    let s = w;
+    let first = lines.l0 - EXT;
+    let nl = lines.l1 - lines.l0 + 2 * EXT;
+    let m = nl * w;
+    let last = (nl - 1) * st + w;
+    let off: [usize; 5] = std::array::from_fn(|v| vars[v] * vstride + lines.base + first * st);
+    let boff: [usize; 3] = std::array::from_fn(|q| bvars[q] * vstride + lines.base + first * st);
+    assert!(off.iter().all(|&o| o + last <= u.len()) && boff.iter().all(|&o| o + last <= bc.len()));
+    for a in [&mut ws.w, &mut ws.wm, &mut ws.wp] {
+        if a.len() < 8 * m {
+            a.resize(8 * m, 0.0);
+        }
+    }
+    if ws.flux.len() < 5 * m {
+        ws.flux.resize(5 * m, 0.0);
+    }
+    let HlldWork { w: wv, wm, wp, flux } = ws;
+    // Block offset of packed cell p.
+    let at = |p: usize| (p / w) * st + p % w;
+    let get = |a: &[f64], p: usize| -> Prim { std::array::from_fn(|k| a[k * m + p]) };
+    let put = |a: &mut [f64], p: usize, x: &Prim| {
+        for k in 0..8 {
+            a[k * m + p] = x[k];
+        }
+    };
+    // Primitive state of every packed cell.
+    for p in 0..m {
+        let g = at(p);
+        let [rho, mn, m1, m2, e] = std::array::from_fn(|v| u[off[v] + g]);
+        let [bn, b1, b2] = std::array::from_fn(|q| bc[boff[q] + g]);
+        let ir = 1.0 / rho;
+        let (vn, v1, v2) = (mn * ir, m1 * ir, m2 * ir);
+        let pr = (gamma - 1.0) * (e - 0.5 * (mn * vn + m1 * v1 + m2 * v2) - 0.5 * (bn * bn + b1 * b1 + b2 * b2));
+        put(wv, p, &[rho, vn, v1, v2, pr, bn, b1, b2]);
+    }
+    // Limited slopes and the half-step face states of packed cells s .. m - s.
+    let hdt = 0.5 * dtdx;
+    for p in s..m - s {
+        let (a, b, c) = (get(wv, p - s), get(wv, p), get(wv, p + s));
+        let dq: Prim = std::array::from_fn(|k| limiter.apply(b[k] - a[k], c[k] - b[k]));
+        let lo: Prim = std::array::from_fn(|k| b[k] - 0.5 * dq[k]);
+        let hi: Prim = std::array::from_fn(|k| b[k] + 0.5 * dq[k]);
+        let (clo, chi) = (conserved(&lo, gamma), conserved(&hi, gamma));
+        let (flo, fhi) = (flux_of(&lo, &clo), flux_of(&hi, &chi));
+        let half = |x: &Prim, cx: &[f64; 5]| -> Prim {
+            let q: [f64; 5] = std::array::from_fn(|k| cx[k] - hdt * (fhi[k] - flo[k]));
+            let ir = 1.0 / q[0];
+            let (vn, v1, v2) = (q[1] * ir, q[2] * ir, q[3] * ir);
+            let pb = 0.5 * (x[5] * x[5] + x[6] * x[6] + x[7] * x[7]);
+            let pr = (gamma - 1.0) * (q[4] - 0.5 * (q[1] * vn + q[2] * v1 + q[3] * v2) - pb);
+            [q[0], vn, v1, v2, pr, x[5], x[6], x[7]]
+        };
+        let (mut l, mut h) = (half(&lo, &clo), half(&hi, &chi));
+        if !(l[0] > 0.0 && l[4] > 0.0 && h[0] > 0.0 && h[4] > 0.0) {
+            l = b;
+            h = b;
+        }
+        put(wm, p, &l);
+        put(wp, p, &h);
+    }
+    // Fluxes through the upper faces of packed cells 2s .. m - 3s (lines 2 .. nl - 3).
+    for p in 2 * s..m - 3 * s {
+        let (l, r) = (get(wp, p), get(wm, p + s));
+        let f = hlld_flux(&l, &r, 0.5 * (l[5] + r[5]), gamma);
+        for k in 0..5 {
+            flux[k * m + p] = f[k];
+        }
+    }
+    // The update of lines 3 .. nl - 3.
+    for p in 3 * s..m - 3 * s {
+        let g = at(p);
+        for k in 0..5 {
+            u[off[k] + g] -= dtdx * (flux[k * m + p] - flux[k * m + p - s]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const G: f64 = 5.0 / 3.0;
+
+    fn physical(w: &Prim) -> [f64; 5] {
+        flux_of(w, &conserved(w, G))
+    }
+
+    #[test]
+    fn equal_states_give_the_physical_flux() {
+        let w = [1.3, 0.4, -0.2, 0.1, 0.9, 0.7, 0.5, -0.3];
+        let f = hlld_flux(&w, &w, w[5], G);
+        let e = physical(&w);
+        for k in 0..5 {
+            assert!((f[k] - e[k]).abs() < 1e-13, "{k}: {} vs {}", f[k], e[k]);
+        }
+    }
+
+    #[test]
+    fn stationary_contact_and_rotational_discontinuity_are_held_exactly() {
+        // A contact (density jump, same velocity, pressure and field) at rest: the mass flux
+        // is zero and the momentum flux is the same on both sides.
+        let l = [1.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.8, 0.2];
+        let r = [0.2, 0.0, 0.0, 0.0, 1.0, 0.5, 0.8, 0.2];
+        let f = hlld_flux(&l, &r, 0.5, G);
+        let (fl, fr) = (physical(&l), physical(&r));
+        for k in 0..5 {
+            assert!(
+                (f[k] - fl[k]).abs() < 1e-14 && (f[k] - fr[k]).abs() < 1e-14,
+                "contact {k}"
+            );
+        }
+        // A rotational discontinuity at rest: v_n = B_n / sqrt(rho) (the Alfvén speed
+        // against the flow), rho, p and |B_t| the same on both sides, B_t rotated and
+        // v_t = B_t / sqrt(rho) (the de Hoffmann–Teller frame).
+        let (rho, bn) = (1.0f64, 0.6f64);
+        let sr = rho.sqrt();
+        let (bt, th) = (0.9f64, 1.1f64);
+        let (b1, b2) = (bt * th.cos(), bt * th.sin());
+        let l = [rho, bn / sr, bt / sr, 0.0, 0.7, bn, bt, 0.0];
+        let r = [rho, bn / sr, b1 / sr, b2 / sr, 0.7, bn, b1, b2];
+        let (fl, fr) = (physical(&l), physical(&r));
+        for k in 0..5 {
+            assert!(
+                (fl[k] - fr[k]).abs() < 1e-14,
+                "not a stationary wave: {k} {} {}",
+                fl[k],
+                fr[k]
+            );
+        }
+        let f = hlld_flux(&l, &r, bn, G);
+        for k in 0..5 {
+            assert!((f[k] - fl[k]).abs() < 1e-12, "rotational {k}: {} vs {}", f[k], fl[k]);
+        }
+    }
+}
