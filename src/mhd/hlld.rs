@@ -44,6 +44,19 @@ fn conserved(w: &Prim, gamma: f64) -> [f64; 5] {
     [rho, rho * u, rho * v, rho * z, e]
 }
 
+/// The primitive state of the fluid's conserved variables `q` in the field `b` (the inverse
+/// of [`conserved`]).
+#[inline(always)]
+fn primitive(q: &[f64; 5], b: [f64; 3], gamma: f64) -> Prim {
+    let [rho, mn, m1, m2, e] = *q;
+    let [bn, b1, b2] = b;
+    let ir = 1.0 / rho;
+    let (vn, v1, v2) = (mn * ir, m1 * ir, m2 * ir);
+    let pb = 0.5 * (bn * bn + b1 * b1 + b2 * b2);
+    let pr = (gamma - 1.0) * (e - 0.5 * (mn * vn + m1 * v1 + m2 * v2) - pb);
+    [rho, vn, v1, v2, pr, bn, b1, b2]
+}
+
 /// The fluid's flux along the sweep of the primitive state `w` (with its conserved `c`).
 #[inline(always)]
 fn flux_of(w: &Prim, c: &[f64; 5]) -> [f64; 5] {
@@ -150,8 +163,8 @@ pub fn hlld_flux(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> [f64; 5] {
 /// Advances lines `lines.l0 .. lines.l1` of the block array `u` (the ionized fluid's
 /// variables `vars` in sweep order, `vstride` apart) by one MUSCL–Hancock step of `dt`
 /// (`dtdx = dt / dx`) with HLLD fluxes, in place. `bc` is the cell-centred field (same
-/// layout), `bvars` its normal and transverse components. The three lines beyond each end
-/// are read, not written.
+/// layout), `bvars` its normal and transverse components. The two lines beyond each end are
+/// read, not written (the lines are packed from three beyond, as in the RTVD kernel).
 #[allow(clippy::too_many_arguments)]
 pub fn hlld_lines(
     gamma: f64,
@@ -193,19 +206,16 @@ pub fn hlld_lines(
             a[k * m + p] = x[k];
         }
     };
-    // Primitive state of every packed cell.
-    for p in 0..m {
-        let g = at(p);
-        let [rho, mn, m1, m2, e] = std::array::from_fn(|v| u[off[v] + g]);
-        let [bn, b1, b2] = std::array::from_fn(|q| bc[boff[q] + g]);
-        let ir = 1.0 / rho;
-        let (vn, v1, v2) = (mn * ir, m1 * ir, m2 * ir);
-        let pr = (gamma - 1.0) * (e - 0.5 * (mn * vn + m1 * v1 + m2 * v2) - 0.5 * (bn * bn + b1 * b1 + b2 * b2));
-        put(wv, p, &[rho, vn, v1, v2, pr, bn, b1, b2]);
-    }
-    // Limited slopes and the half-step face states of packed cells s .. m - s.
-    let hdt = 0.5 * dtdx;
+    // The update of lines 3 .. nl - 3 takes the fluxes of faces 2 .. nl - 3, the half-step
+    // states of lines 2 .. nl - 2 and the primitive states of lines 1 .. nl - 1.
     for p in s..m - s {
+        let g = at(p);
+        let q: [f64; 5] = std::array::from_fn(|v| u[off[v] + g]);
+        put(wv, p, &primitive(&q, std::array::from_fn(|k| bc[boff[k] + g]), gamma));
+    }
+    // Limited slopes and the half-step face states.
+    let hdt = 0.5 * dtdx;
+    for p in 2 * s..m - 2 * s {
         let (a, b, c) = (get(wv, p - s), get(wv, p), get(wv, p + s));
         let dq: Prim = std::array::from_fn(|k| limiter.apply(b[k] - a[k], c[k] - b[k]));
         let lo: Prim = std::array::from_fn(|k| b[k] - 0.5 * dq[k]);
@@ -214,11 +224,7 @@ pub fn hlld_lines(
         let (flo, fhi) = (flux_of(&lo, &clo), flux_of(&hi, &chi));
         let half = |x: &Prim, cx: &[f64; 5]| -> Prim {
             let q: [f64; 5] = std::array::from_fn(|k| cx[k] - hdt * (fhi[k] - flo[k]));
-            let ir = 1.0 / q[0];
-            let (vn, v1, v2) = (q[1] * ir, q[2] * ir, q[3] * ir);
-            let pb = 0.5 * (x[5] * x[5] + x[6] * x[6] + x[7] * x[7]);
-            let pr = (gamma - 1.0) * (q[4] - 0.5 * (q[1] * vn + q[2] * v1 + q[3] * v2) - pb);
-            [q[0], vn, v1, v2, pr, x[5], x[6], x[7]]
+            primitive(&q, [x[5], x[6], x[7]], gamma)
         };
         let (mut l, mut h) = (half(&lo, &clo), half(&hi, &chi));
         if !(l[0] > 0.0 && l[4] > 0.0 && h[0] > 0.0 && h[4] > 0.0) {
