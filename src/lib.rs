@@ -10,7 +10,6 @@
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
 pub mod config;
-pub mod control;
 pub mod driver;
 pub mod error;
 pub mod exact;
@@ -23,6 +22,7 @@ pub mod particles;
 pub mod plot;
 pub mod problems;
 pub mod rtvd;
+pub mod scene;
 pub mod sweep;
 
 /// Makes this thread's floating-point arithmetic flush subnormal results to zero and read

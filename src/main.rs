@@ -8,8 +8,9 @@ use clap::Parser;
 use mpi::traits::*;
 
 use piernik_mpi::config::{read_tree, Config};
-use piernik_mpi::driver::{run_sim, RunOptions, Setup, Sim};
+use piernik_mpi::driver::{run_sim, RunOptions, Sim};
 use piernik_mpi::error::RunError;
+use piernik_mpi::scene::Setup;
 
 /// MPI-parallel Relaxing-TVD grid code for astrophysical gas and dust.
 #[derive(Parser, Debug)]
@@ -106,7 +107,7 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::
             }
             let cfg = Config::from_tree(tree)?;
             let base_dir = cli.problem.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-            piernik_mpi::config::limits::check_memory(&cfg, nranks, &base_dir)?;
+            piernik_mpi::scene::memory::check_memory(&cfg, nranks, &base_dir)?;
             Setup::new(cfg, nranks, &base_dir)
         })(),
     )?;

@@ -9,13 +9,19 @@
 use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, EN, MX, RHO};
 use crate::mesh::{BlockGeom, Domain};
-use crate::mhd::hlld::hlld_lines;
+use crate::mhd::hlld::{hlld_lines, HlldWork};
 use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Ionized, Isothermal, Limiter, Lines, Workspace};
 use smallvec::SmallVec;
 use std::ops::Range;
 
-/// Scratch space of the sweeps.
-pub type SweepWork = Workspace;
+/// Scratch space of the sweeps: the RTVD kernel's and the HLLD sweeps'.
+#[derive(Debug, Default, Clone)]
+pub struct SweepWork {
+    /// Scratch of the RTVD kernel.
+    pub rtvd: Workspace,
+    /// Scratch of the HLLD sweeps of the ionized fluid.
+    pub hlld: HlldWork,
+}
 
 /// Floors applied during a sweep, per fluid (density, pressure).
 #[derive(Debug, Default, Clone, Copy)]
@@ -194,7 +200,7 @@ impl LineSweep<'_> {
     ) {
         let (limiter, dtdx) = (self.limiter, self.dtdx);
         self.run_with(b, lines, |u, len, work| {
-            rtvd_lines(eos, limiter, u, len, vars, lines, dtdx, work, aux)
+            rtvd_lines(eos, limiter, u, len, vars, lines, dtdx, &mut work.rtvd, aux)
         });
     }
 

@@ -245,7 +245,7 @@ fn mem_total() -> String {
         .unwrap()
         .parse()
         .unwrap();
-    piernik_mpi::config::limits::bytes(kb * 1024.0)
+    piernik_mpi::scene::memory::bytes(kb * 1024.0)
 }
 
 #[test]

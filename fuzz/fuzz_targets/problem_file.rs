@@ -16,7 +16,7 @@
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
-use piernik_mpi::config::limits;
+use piernik_mpi::scene;
 use piernik_mpi::error::RunError;
 
 /// The memory the checks are told the machine has, so that nothing the fuzzer asks for can
@@ -330,7 +330,7 @@ fn mutate(prog: &[u8]) -> Option<(toml::Table, usize)> {
     Some((tree, 1 + ranks as usize % 4))
 }
 
-fn check(r: Result<piernik_mpi::driver::Setup, RunError>) {
+fn check(r: Result<piernik_mpi::scene::Setup, RunError>) {
     match r {
         Ok(setup) => {
             // --check prints the resolved set-up.
@@ -345,11 +345,11 @@ fuzz_target!(|data: &[u8]| {
     let base = Path::new(BASE_DIR);
     if let Some(prog) = data.strip_prefix(&[0xff]) {
         if let Some((tree, nranks)) = mutate(prog) {
-            check(limits::validate_tree_with(tree, nranks, nranks, Some(MEMORY), base));
+            check(scene::validate_tree_with(tree, nranks, nranks, Some(MEMORY), base));
         }
     } else if let Ok(text) = std::str::from_utf8(data) {
         for nranks in [1, 2] {
-            check(limits::validate_text_with(text, nranks, nranks, Some(MEMORY), base));
+            check(scene::validate_text_with(text, nranks, nranks, Some(MEMORY), base));
         }
     }
 });

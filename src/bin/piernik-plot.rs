@@ -14,7 +14,7 @@ use piernik_mpi::plot::figures::{self, AggregateFile, ColourMap};
 use piernik_mpi::plot::stats::{aggregate_stats, bin_label, AggregateStats, FRACTAL_MIN_MONOMERS};
 use piernik_mpi::plot::{font, PlotError};
 
-/// PNG figures of piernik-mpi outputs (DIR/<name>_NNNN.h5).
+/// PNG figures of piernik-mpi outputs (DIR/NAME_NNNN.h5).
 #[derive(Parser, Debug)]
 #[command(version, about, long_about = None)]
 struct Cli {

@@ -7,8 +7,7 @@
 //! Block arrays are stored x fastest: index = i + nx_tot (j + ny_tot k) with ghost-inclusive
 //! sizes, one contiguous array per variable.
 
-use serde::Deserialize;
-
+pub use crate::config::Boundary;
 use crate::config::Config;
 use crate::error::{input_err, RunError};
 
@@ -20,29 +19,6 @@ use crate::error::{input_err, RunError};
 /// is kept for the constrained-transport magnetic field (face-centred field averaged to cell
 /// centres, and its EMF stencil), so that adding MHD does not change the block layout.
 pub const NG: usize = 4;
-
-/// The kind of a domain face.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Boundary {
-    /// The opposite face is the neighbour.
-    Periodic,
-    /// Zero-gradient: ghosts copy the last interior cell.
-    Outflow,
-    /// Mirror: ghosts mirror the interior, with the normal vector components negated.
-    Reflecting,
-}
-
-impl Boundary {
-    /// The GDF code of a boundary kind (0 periodic, 1 outflow, 2 reflecting).
-    pub fn gdf_code(self) -> i32 {
-        match self {
-            Boundary::Periodic => 0,
-            Boundary::Outflow => 1,
-            Boundary::Reflecting => 2,
-        }
-    }
-}
 
 /// The global grid.
 #[derive(Debug, Clone)]

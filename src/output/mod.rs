@@ -186,7 +186,7 @@ fn write_fault_spec() -> Option<(i32, u64)> {
 
 /// The fault injection `PIERNIK_MPI_FAULT=KIND:RANK:N` of the failure tests, as (RANK, N)
 /// when it is set and of this `kind` (`panic`: rank RANK panics before step N; `write`: see
-/// [`write_fault_spec`]).
+/// the write fault of [`write_atomic`]).
 pub fn fault_spec(kind: &str) -> Option<(i32, u64)> {
     let v = std::env::var("PIERNIK_MPI_FAULT").ok()?;
     let mut it = v.strip_prefix(kind)?.strip_prefix(':')?.split(':');

@@ -51,7 +51,7 @@ pub fn coupled_kick_dispersed(v: f64, vbar: f64, u: f64, a: f64, t_s: f64, eps: 
 }
 
 /// The mean over a kick of length `h` of the velocity of [`coupled_kick_dispersed`] (one
-/// component), (1/h) ∫ v dt: the external acceleration does the work m a <v> h on the
+/// component), (1/h) ∫ v dt: the external acceleration does the work m a ⟨v⟩ h on the
 /// particle.
 #[inline]
 pub fn kick_mean_velocity(v: f64, vbar: f64, u: f64, a: f64, t_s: f64, eps: f64, h: f64) -> f64 {

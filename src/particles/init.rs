@@ -4,70 +4,14 @@
 //! order); random draws for particle `id` come from its own ChaCha stream (seed, stream = id),
 //! so the set does not depend on the number of ranks.
 
-use std::path::{Path, PathBuf};
-
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
+use std::path::Path;
 
 use super::Particle;
+pub use crate::config::{InitCfg, InitKind};
 use crate::error::{input_err, RunError};
 use crate::mesh::Domain;
-
-/// How the initial particles are made.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum InitKind {
-    /// No particles from the generic initialiser (the problem may make its own).
-    #[default]
-    None,
-    /// `per_cell` particles per cell and dimension, evenly spaced.
-    Lattice,
-    /// `count` particles at uniformly random positions in the region.
-    Random,
-    /// Read from `file`.
-    File,
-}
-
-/// `[particles.init]`.
-#[derive(Debug, Clone, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct InitCfg {
-    /// Which initialiser.
-    #[serde(default)]
-    pub kind: InitKind,
-    /// Lattice: particles per cell along each dimension (one entry per dimension).
-    #[serde(default)]
-    pub per_cell: Option<Vec<usize>>,
-    /// Random: number of particles.
-    #[serde(default)]
-    pub count: Option<u64>,
-    /// Region (default: the domain), low corner.
-    #[serde(default)]
-    pub region_lo: Option<Vec<f64>>,
-    /// Region, high corner.
-    #[serde(default)]
-    pub region_hi: Option<Vec<f64>>,
-    /// Mean velocity (one entry per dimension; default at rest).
-    #[serde(default)]
-    pub velocity: Option<Vec<f64>>,
-    /// Random: each velocity component drawn uniformly within +-velocity_spread of the mean.
-    #[serde(default)]
-    pub velocity_spread: f64,
-    /// Mass of each particle (default: 1 / number of particles).
-    #[serde(default)]
-    pub mass: Option<f64>,
-    /// Seed of the random streams.
-    #[serde(default = "default_seed")]
-    pub seed: u64,
-    /// File: path of a CSV or HDF5 file.
-    #[serde(default)]
-    pub file: Option<PathBuf>,
-}
-
-fn default_seed() -> u64 {
-    1
-}
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 fn vec3(v: &Option<Vec<f64>>, default: [f64; 3], key: &str, nd: usize) -> Result<[f64; 3], RunError> {
     match v {

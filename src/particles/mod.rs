@@ -14,7 +14,7 @@ pub mod sticking;
 #[cfg(test)]
 mod tests_leapfrog;
 
-use serde::Deserialize;
+pub use crate::config::{DragLaw, Kernel};
 
 /// One particle as a record (for creation, migration and messages).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -448,30 +448,4 @@ impl Particles {
         apply(&mut self.monomers, perm, inverse, su);
         apply(&mut self.rg, perm, inverse, sf);
     }
-}
-
-/// Interpolation (and deposit) kernel between particles and cells.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Kernel {
-    /// Nearest grid point: the cell that holds the particle.
-    Ngp,
-    /// Cloud in cell: linear weights over the 2 nearest cells per dimension (the default).
-    #[default]
-    Cic,
-    /// Triangular shaped cloud: quadratic weights over the 3 nearest cells per dimension.
-    Tsc,
-}
-
-/// The law of the stopping time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum DragLaw {
-    /// No drag.
-    #[default]
-    None,
-    /// A constant stopping time `stopping_time`.
-    Constant,
-    /// Epstein: t_s = rho_grain a / (rho_gas v_th), v_th = sqrt(8/pi) c_s.
-    Epstein,
 }

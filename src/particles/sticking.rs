@@ -28,6 +28,7 @@
 //! position.
 
 use super::{Particle, Particles};
+use crate::config::ParticlesCfg;
 use crate::mesh::{BlockGeom, Boundary, Domain};
 
 /// "No neighbour" in the nearest-neighbour table.
@@ -430,6 +431,15 @@ pub fn stick_cells(dom: &Domain, p: &mut Particles, w: &mut StickWork) -> u64 {
     }
     apply_fates(p, &w.fate);
     merges
+}
+
+/// The sticking radius of a scene in length units (default: the smallest cell width).
+pub fn sticking_radius(dom: &Domain, pc: &ParticlesCfg) -> f64 {
+    let dx_min = (0..3)
+        .filter(|&d| dom.active[d])
+        .map(|d| dom.dx[d])
+        .fold(f64::INFINITY, f64::min);
+    pc.sticking.radius_in(dx_min)
 }
 
 #[cfg(test)]

@@ -26,36 +26,9 @@
 //! cells of a plane or row as lanes. The sweeps size the sets so that the scratch arrays
 //! stay in the core's L2 cache ([`crate::sweep`]).
 
-use serde::Deserialize;
-
-/// Flux limiter of the second-order correction. `lim(a, b)` is the limited difference (the
-/// face value is the cell value plus half of it); all are zero when a and b differ in sign.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Limiter {
-    /// van Leer: 2ab/(a+b) (the default).
-    #[default]
-    #[serde(rename = "vanleer")]
-    VanLeer,
-    /// minmod: the smaller of the two.
-    Minmod,
-    /// Monotonised central: min(2|a|, 2|b|, |a+b|/2).
-    Moncen,
-    /// superbee: max(min(2|a|,|b|), min(|a|,2|b|)).
-    Superbee,
-}
+pub use crate::config::Limiter;
 
 impl Limiter {
-    /// Name as written in the problem file.
-    pub fn name(self) -> &'static str {
-        match self {
-            Limiter::VanLeer => "vanleer",
-            Limiter::Minmod => "minmod",
-            Limiter::Moncen => "moncen",
-            Limiter::Superbee => "superbee",
-        }
-    }
-
     /// The limited difference of `a` and `b` (zero when they differ in sign).
     #[inline(always)]
     pub fn apply(self, a: f64, b: f64) -> f64 {
@@ -345,8 +318,6 @@ pub struct Workspace {
     /// Per packed cell: the velocity components before the step (fluids with a velocity
     /// bound).
     vel: Vec<f64>,
-    /// Scratch of the HLLD sweeps of the ionized fluid.
-    pub hlld: crate::mhd::hlld::HlldWork,
 }
 
 impl Workspace {

@@ -1,0 +1,312 @@
+//! The tables of the problem file other than `[particles]`: `[problem]`, `[domain]`,
+//! `[time]`, `[scheme]`, `[fluids.<name>]`, `[mhd]`, `[output]`, as typed sections with
+//! their defaults.
+
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
+/// `[problem]`: `name` chooses the initial condition; the other keys are that problem's
+/// parameters, validated by the problem itself.
+#[derive(Debug, Clone)]
+pub struct ProblemSection {
+    /// Registered name of the initial condition (`"sod"`, `"dust_sine"`, ...).
+    pub name: String,
+    /// The problem's own keys (everything but `name`).
+    pub params: toml::Table,
+}
+
+/// One boundary entry: the same kind on both faces, or `[low, high]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum BoundarySpec {
+    /// The same kind on both faces of the dimension.
+    Both(Boundary),
+    /// `[low_face, high_face]`.
+    Faces([Boundary; 2]),
+}
+
+/// `[domain]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainCfg {
+    /// Cells per dimension, 1 to 3 entries.
+    pub n: Vec<usize>,
+    /// Low corner of the domain (length units), same length as `n`.
+    pub lo: Vec<f64>,
+    /// High corner of the domain, same length as `n`.
+    pub hi: Vec<f64>,
+    /// Per dimension: `"periodic"`, `"outflow"`, `"reflecting"`, or `[low, high]`.
+    pub boundary: Vec<BoundarySpec>,
+    /// Blocks per dimension (optional; chosen from the rank count when absent).
+    #[serde(default)]
+    pub blocks: Option<Vec<usize>>,
+}
+
+/// The kind of a domain face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Boundary {
+    /// The opposite face is the neighbour.
+    Periodic,
+    /// Zero-gradient: ghosts copy the last interior cell.
+    Outflow,
+    /// Mirror: ghosts mirror the interior, with the normal vector components negated.
+    Reflecting,
+}
+
+impl Boundary {
+    /// The GDF code of a boundary kind (0 periodic, 1 outflow, 2 reflecting).
+    pub fn gdf_code(self) -> i32 {
+        match self {
+            Boundary::Periodic => 0,
+            Boundary::Outflow => 1,
+            Boundary::Reflecting => 2,
+        }
+    }
+}
+
+/// `[time]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeCfg {
+    /// Simulated end time.
+    pub t_end: f64,
+    /// Courant number, in (0, 1].
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Step cap: the run stops (with a final output) after this many steps.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+    /// Wall-clock limit of the run, `"HH:MM:SS"` (or `"MM:SS"`, or seconds as a number):
+    /// before it is reached the run writes a checkpoint and stops (exit 0).
+    #[serde(default)]
+    pub wall_limit: Option<WallLimit>,
+    /// How many times one step may be redone with a smaller dt (after it made a density or
+    /// pressure non-positive, a value non-finite, or exceeded `cfl_max`) before the run
+    /// stops with a numerical failure. 0 turns the redo off (and the per-step state copy
+    /// it needs).
+    #[serde(default = "default_max_retries")]
+    pub max_retries: u32,
+    /// Largest Courant number a finished step may have reached (measured on its end state):
+    /// beyond it the step is redone with a smaller dt.
+    #[serde(default = "default_cfl_max")]
+    pub cfl_max: f64,
+}
+
+/// `time.wall_limit`, in seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallLimit(pub f64);
+
+impl<'de> Deserialize<'de> for WallLimit {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            S(String),
+            I(i64),
+            F(f64),
+        }
+        let bad = |v: String| {
+            serde::de::Error::custom(format!(
+                "time.wall_limit = {v}: give the wall-clock limit as \"HH:MM:SS\" (e.g. \"23:50:00\") or seconds > 0"
+            ))
+        };
+        match Raw::deserialize(d)? {
+            Raw::I(i) if i > 0 => Ok(WallLimit(i as f64)),
+            Raw::F(f) if f.is_finite() && f > 0.0 => Ok(WallLimit(f)),
+            Raw::I(i) => Err(bad(i.to_string())),
+            Raw::F(f) => Err(bad(f.to_string())),
+            Raw::S(s) => parse_hms(&s).map(WallLimit).ok_or_else(|| bad(format!("{s:?}"))),
+        }
+    }
+}
+
+/// Seconds of `"HH:MM:SS"`, `"MM:SS"` or `"SS"` (minutes and seconds below 60 after the
+/// first field; the last field may have a fraction).
+pub fn parse_hms(s: &str) -> Option<f64> {
+    let parts: Vec<&str> = s.trim().split(':').collect();
+    if parts.is_empty() || parts.len() > 3 || parts.iter().any(|p| p.is_empty()) {
+        return None;
+    }
+    let mut total = 0.0;
+    for (i, p) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        let v: f64 = if last {
+            p.parse().ok().filter(|v: &f64| v.is_finite())?
+        } else {
+            p.parse::<u64>().ok()? as f64
+        };
+        if v < 0.0 || (i > 0 && v >= 60.0) {
+            return None;
+        }
+        total = total * 60.0 + v;
+    }
+    (total > 0.0).then_some(total)
+}
+
+fn default_max_retries() -> u32 {
+    4
+}
+fn default_cfl_max() -> f64 {
+    1.0
+}
+
+fn default_cfl() -> f64 {
+    0.8
+}
+fn default_max_steps() -> u64 {
+    u64::MAX
+}
+
+/// `[scheme]`: options of the RTVD solver.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SchemeCfg {
+    /// Flux limiter of the second-order correction.
+    #[serde(default)]
+    pub limiter: Limiter,
+}
+
+impl Default for SchemeCfg {
+    fn default() -> Self {
+        SchemeCfg {
+            limiter: Limiter::VanLeer,
+        }
+    }
+}
+
+/// Flux limiter of the second-order correction. `lim(a, b)` is the limited difference (the
+/// face value is the cell value plus half of it); all are zero when a and b differ in sign.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Limiter {
+    /// van Leer: 2ab/(a+b) (the default).
+    #[default]
+    #[serde(rename = "vanleer")]
+    VanLeer,
+    /// minmod: the smaller of the two.
+    Minmod,
+    /// Monotonised central: min(2|a|, 2|b|, |a+b|/2).
+    Moncen,
+    /// superbee: max(min(2|a|,|b|), min(|a|,2|b|)).
+    Superbee,
+}
+
+impl Limiter {
+    /// Name as written in the problem file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Limiter::VanLeer => "vanleer",
+            Limiter::Minmod => "minmod",
+            Limiter::Moncen => "moncen",
+            Limiter::Superbee => "superbee",
+        }
+    }
+}
+
+/// The kinds of fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FluidKind {
+    /// Ideal gas with adiabatic index `gamma`: density, momentum, total energy.
+    Adiabatic,
+    /// Isothermal gas with constant `sound_speed`: density and momentum.
+    Isothermal,
+    /// Pressureless dust: density and momentum.
+    Dust,
+    /// Ideal gas that carries the magnetic field of `[mhd]` (adiabatic index `gamma`):
+    /// density, momentum, total energy (thermal, kinetic and magnetic).
+    Ionized,
+}
+
+impl FluidKind {
+    /// Whether the fluid has a total energy variable and an adiabatic index.
+    pub fn has_energy(self) -> bool {
+        matches!(self, FluidKind::Adiabatic | FluidKind::Ionized)
+    }
+}
+
+/// `[mhd]`: the magnetic field (face-centred, constrained transport), felt by the fluid of
+/// kind "ionized". The initial field comes from the problem.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MhdCfg {
+    /// The interface flux of the ionized fluid's sweeps.
+    #[serde(default)]
+    pub flux: MhdFlux,
+}
+
+/// `[mhd] flux`: how the ionized fluid's sweeps compute their fluxes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MhdFlux {
+    /// The RTVD kernel, the fast speed as freezing speed (the default).
+    #[default]
+    Rtvd,
+    /// MUSCL–Hancock with the HLLD Riemann solver ([`crate::mhd::hlld`]).
+    Hlld,
+}
+
+/// `[fluids.<name>]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidCfg {
+    /// `"adiabatic"`, `"isothermal"` or `"dust"`.
+    pub kind: FluidKind,
+    /// Adiabatic index (adiabatic only), > 1.
+    #[serde(default)]
+    pub gamma: Option<f64>,
+    /// Isothermal sound speed (isothermal only), > 0.
+    #[serde(default)]
+    pub sound_speed: Option<f64>,
+    /// Density floor; 0 (default) disables it. Each use is counted and reported.
+    #[serde(default)]
+    pub density_floor: f64,
+    /// Pressure floor (adiabatic only); 0 (default) disables it.
+    #[serde(default)]
+    pub pressure_floor: f64,
+    /// Smoothing of the freezing speed, `c = c_s + sqrt(v^2 + (s c_s)^2)`, in units of the
+    /// sound speed. It removes the kink of |v| where v changes sign, which costs the scheme
+    /// its second order on smooth flows. 0 gives Piernik's plain `|v| + c_s`. No effect on
+    /// dust (c_s = 0).
+    #[serde(default = "default_freezing_smooth")]
+    pub freezing_smooth: f64,
+}
+
+fn default_freezing_smooth() -> f64 {
+    0.1
+}
+
+/// How often to write outputs.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputCfg {
+    /// Output folder.
+    #[serde(default = "default_dir")]
+    pub dir: PathBuf,
+    /// Base name of the files (default: the problem name).
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Write every `dt` of simulated time.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Write every N steps (1 = every step).
+    #[serde(default)]
+    pub every: Option<u64>,
+    /// Restart-file (checkpoint) cadence in simulated time: a checkpoint is written after the
+    /// first step that reaches each multiple (the steps are not shortened for it).
+    #[serde(default)]
+    pub checkpoint_dt: Option<f64>,
+}
+
+fn default_dir() -> PathBuf {
+    PathBuf::from("out")
+}
+
+impl OutputCfg {
+    /// The base name of output files.
+    pub fn base_name<'a>(&'a self, problem: &'a str) -> &'a str {
+        self.name.as_deref().unwrap_or(problem)
+    }
+}

@@ -1,0 +1,560 @@
+//! The particles' part of a step: the kicks (with the drag, and with back-reaction the
+//! deposits of dust density and momentum and the gas's share of the drag), the drift, the
+//! migration of particles that left their block, the halo copies of neighbouring particles,
+//! and the hit-and-stick collisions.
+//!
+//! The kernels (`crate::particles`) move and merge the particles of one block; this file
+//! gives them their blocks' gas and halos and hands particles between blocks through the
+//! exchange (`crate::exchange::particles`).
+
+use std::time::Instant;
+
+use mpi::collective::SystemOperation;
+use mpi::traits::*;
+
+use super::health::plain_copies;
+use super::Sim;
+use crate::config::FluidKind;
+use crate::exchange::particles::Peers;
+use crate::fluid::{EN, MX};
+use crate::particles::backreaction as br;
+use crate::particles::kernel::Stencil1;
+use crate::particles::push::{
+    drift, kick_block, kick_drift_block, kick_drift_block_from, owner_block, place, KickPar, KickScratch, Place,
+};
+use crate::particles::sticking::{stick_cells, sticking_radius, Halo, StickWork, Sticking};
+use crate::particles::{Particle, Particles, RECORD};
+use crate::scene::Setup;
+
+/// The particle state of this rank and what moving it needs.
+pub struct PartSim {
+    /// Kick parameters.
+    pub par: KickPar,
+    /// Largest fraction of a cell a particle may move per step.
+    pub frac: f64,
+    /// Whether the kicks read the gas (so its ghosts must be current).
+    pub needs_gas: bool,
+    /// The particles of each local block.
+    pub blocks: Vec<Particles>,
+    /// Global ids of the local blocks.
+    pub block_ids: Vec<usize>,
+    peers: Peers,
+    out: Vec<Vec<f64>>,
+    inp: Vec<Vec<f64>>,
+    moves: Vec<(usize, Particle)>,
+    /// Particles removed at outflow faces (this rank).
+    pub lost: u64,
+    /// Particle pushes done (this rank).
+    pub pushes: u64,
+    /// Particles that moved farther than a neighbour rank (a failure).
+    pub stray: u64,
+    /// Whether the gas feels the drag.
+    pub backreaction: bool,
+    /// Per local block: neighbour blocks and the shift of positions into their frame.
+    targets: Vec<Vec<(usize, [f64; 3])>>,
+    /// Per local block: halo copies of neighbouring particles (unshifted, with the shift).
+    halos: Vec<Vec<Halo>>,
+    /// Hit-and-stick collisions (None: off).
+    pub(super) sticking: Option<StickMode>,
+    stick_work: StickWork,
+    /// Particles merged away by collisions (this rank).
+    pub merges: u64,
+    /// Collision rounds done (radius mode; the same on every rank).
+    pub stick_rounds: u64,
+    /// Wall seconds in the collision passes (this rank).
+    pub stick_s: f64,
+    /// Per local block: dust density and momentum deposited by the particles (block layout,
+    /// [`br::DUST_VARS`] arrays).
+    rho_d: Vec<Vec<f64>>,
+    /// Per local block: own particles followed by the halo copies, and their id order.
+    lists: Vec<Vec<Particle>>,
+    orders: Vec<Vec<usize>>,
+    stencils: Vec<Vec<[Stencil1; 3]>>,
+    order: Vec<usize>,
+    dmom: Vec<[f64; 4]>,
+    vel: KickScratch,
+    keys: Vec<u64>,
+}
+
+impl PartSim {
+    pub(super) fn new(setup: &Setup, rank: usize) -> PartSim {
+        let pc = setup.cfg.particles.as_ref().unwrap();
+        let dom = &setup.dom;
+        let gas = if pc.drag == crate::particles::DragLaw::None {
+            None
+        } else {
+            setup.fluids.get(pc.gas.as_deref().unwrap_or("gas")).cloned()
+        };
+        let mut accel = [0.0; 3];
+        if let Some(a) = &pc.acceleration {
+            accel[..a.len()].copy_from_slice(a);
+        }
+        let par = KickPar {
+            kernel: pc.kernel,
+            law: pc.drag,
+            t_stop: pc.stopping_time.unwrap_or(f64::INFINITY),
+            grain: (pc.grain_density.unwrap_or(0.0), pc.grain_size.unwrap_or(0.0)),
+            accel,
+            field: gas
+                .as_ref()
+                .filter(|f| f.kind == FluidKind::Ionized)
+                .and(setup.fluids.mhd),
+            gas,
+        };
+        let block_ids = setup.dec.local_blocks(rank);
+        let mut blocks = vec![Particles::default(); block_ids.len()];
+        for p in &setup.particles {
+            let b = owner_block(dom, &setup.dec, p.x);
+            if setup.dec.owner[b] == rank {
+                let li = b - block_ids[0];
+                blocks[li].push(p);
+            }
+        }
+        let peers = Peers::new(dom, &setup.dec, rank);
+        let n = peers.ranks.len();
+        let nl = block_ids.len();
+        let targets = block_ids
+            .iter()
+            .map(|&b| crate::exchange::particles::halo_targets(dom, &setup.dec, b))
+            .collect();
+        let rho_d = if pc.backreaction {
+            vec![vec![0.0; br::DUST_VARS * setup.dec.blocks[0].len]; nl]
+        } else {
+            Vec::new()
+        };
+        let sticking = match pc.sticking.mode {
+            crate::config::StickingMode::None => None,
+            crate::config::StickingMode::Cell => Some(StickMode::Cell),
+            crate::config::StickingMode::Radius => {
+                Some(StickMode::Radius(Sticking::new(dom, sticking_radius(dom, pc))))
+            }
+        };
+        PartSim {
+            sticking,
+            stick_work: StickWork::default(),
+            merges: 0,
+            stick_rounds: 0,
+            stick_s: 0.0,
+            backreaction: pc.backreaction,
+            targets,
+            halos: vec![Vec::new(); nl],
+            rho_d,
+            lists: vec![Vec::new(); nl],
+            orders: vec![Vec::new(); nl],
+            stencils: vec![Vec::new(); nl],
+            order: Vec::new(),
+            keys: Vec::new(),
+            dmom: Vec::new(),
+            vel: Default::default(),
+            needs_gas: par.gas.is_some(),
+            par,
+            frac: pc.max_cell_fraction,
+            blocks,
+            block_ids,
+            peers,
+            out: vec![Vec::new(); n],
+            inp: vec![Vec::new(); n],
+            moves: Vec::new(),
+            lost: 0,
+            pushes: 0,
+            stray: 0,
+        }
+    }
+
+    /// Number of particles on this rank.
+    pub fn count(&self) -> usize {
+        self.blocks.iter().map(|b| b.len()).sum()
+    }
+}
+
+/// The collision variant of a run.
+pub(super) enum StickMode {
+    Cell,
+    Radius(Sticking),
+}
+
+impl Sim<'_> {
+    /// Whether [`Sim::advance_keeping`] can keep the particles of the step's start as it
+    /// moves them: the opening kick and drift fused (no back-reaction), and the step changes
+    /// the particle lists only by migration and the sort by cell, which their logs take back
+    /// (no collisions).
+    pub(super) fn keeps_particles(&self) -> bool {
+        self.parts
+            .as_ref()
+            .is_some_and(|p| !p.backreaction && p.sticking.is_none())
+            && !plain_copies()
+    }
+
+    /// Whether this step sorts the particles by cell (every 16th).
+    fn sorts_particles(&self) -> bool {
+        self.step.is_multiple_of(16)
+    }
+
+    /// The particles' opening half of a step: the first half kick with the gas at t (its
+    /// ghosts are current from the end of the previous step), the drift, the hand-over of
+    /// those that left their block, and every 16th step the sort by cell. With `keep` see
+    /// [`Sim::advance_keeping`].
+    pub(super) fn open_particles(&mut self, dt: f64, keep: Option<&mut Vec<Particles>>) {
+        if self.parts.as_ref().is_some_and(|p| p.backreaction) {
+            // The previous kick changed the gas: its ghosts must be refreshed.
+            let t0 = Instant::now();
+            self.fill_all_ghosts();
+            self.exchange_s += t0.elapsed().as_secs_f64();
+            self.kick_all(0.5 * dt);
+            let ps = self.parts.as_mut().unwrap();
+            for p in ps.blocks.iter_mut() {
+                drift(&self.setup.dom, p, dt);
+            }
+        } else {
+            // Kick (the gas at the particles kept from the closing kick) and drift in one.
+            let ps = self.parts.as_mut().unwrap();
+            let dom = &self.setup.dom;
+            match keep {
+                Some(old) => {
+                    old.resize_with(ps.blocks.len(), Particles::default);
+                    for ((b, p), o) in self.blocks.iter().zip(ps.blocks.iter_mut()).zip(old.iter_mut()) {
+                        p.swap_motion(o, dom.active);
+                        kick_drift_block_from(dom, b, o, p, &ps.par, 0.5 * dt, dt, &mut ps.vel);
+                        p.start_log();
+                    }
+                }
+                None => {
+                    for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+                        kick_drift_block(dom, b, p, &ps.par, 0.5 * dt, dt, &mut ps.vel);
+                    }
+                }
+            }
+        }
+        self.migrate();
+        if self.sorts_particles() {
+            self.sort_particles_by_cell();
+        }
+    }
+
+    /// The particles' closing half of a step: the second half kick with the gas at t + dt
+    /// and the collisions.
+    pub(super) fn close_particles(&mut self, dt: f64) {
+        // Second half kick with the gas at t + dt: the ghost layers the kernel reaches (all of
+        // them with back-reaction, whose deposits and next fill start from complete ghosts).
+        if let Some(ps) = self.parts.as_ref().filter(|p| p.needs_gas) {
+            let t0 = Instant::now();
+            if ps.backreaction {
+                self.fill_all_ghosts();
+            } else {
+                let nvar = self.setup.fluids.nvar;
+                for d in 0..3 {
+                    self.exch.exchange_vars(
+                        self.comm,
+                        d,
+                        true,
+                        &mut self.blocks,
+                        0..nvar,
+                        self.kick_depth,
+                        &self.signs[d],
+                    );
+                }
+            }
+            self.exchange_s += t0.elapsed().as_secs_f64();
+        }
+        self.kick_all(0.5 * dt);
+        let ps = self.parts.as_mut().unwrap();
+        ps.pushes += ps.count() as u64;
+        // Collisions between the particles where the step left them (velocities at t + dt).
+        self.stick();
+    }
+
+    /// Orders each block's particles by cell, so that the kicks walk the grid in memory
+    /// order. (Only the storage order changes: no result depends on it.)
+    fn sort_particles_by_cell(&mut self) {
+        let dom = &self.setup.dom;
+        let ps = self.parts.as_mut().unwrap();
+        let keys = &mut ps.keys;
+        for (li, p) in ps.blocks.iter_mut().enumerate() {
+            let g = &self.blocks[li].geom;
+            keys.clear();
+            keys.extend((0..p.len()).map(|i| {
+                let c = [0, 1, 2].map(|d| {
+                    if dom.active[d] {
+                        ((((p.x[d][i] - dom.lo[d]) / dom.dx[d]).floor() as i64 - g.off[d] as i64).max(0)) as u64
+                    } else {
+                        0
+                    }
+                });
+                c[0] + g.n[0] as u64 * (c[1] + g.n[1] as u64 * c[2])
+            }));
+            p.sort_by_keys(keys, &mut ps.order);
+        }
+    }
+
+    /// Kicks every particle by `h`; with back-reaction also the gas (see
+    /// [`crate::particles::backreaction`]).
+    fn kick_all(&mut self, h: f64) {
+        let dom = &self.setup.dom;
+        let ps = self.parts.as_mut().unwrap();
+        if !ps.backreaction {
+            for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+                kick_block(dom, b, p, &ps.par, h, &mut ps.vel);
+            }
+            return;
+        }
+        let w = self.parts.as_ref().unwrap().par.kernel.reach() as i64;
+        self.collect_halos([0, 1, 2].map(|d| if self.setup.dom.active[d] { w } else { 0 }));
+        let (dom, comm) = (&self.setup.dom, self.comm);
+        let PartSim {
+            par,
+            blocks,
+            halos,
+            rho_d,
+            lists,
+            orders,
+            stencils,
+            dmom,
+            ..
+        } = self.parts.as_mut().unwrap();
+        let gas = par.gas.as_ref().expect("back-reaction needs a gas");
+        let vol = dom.cell_volume();
+        // 1. Per block: own particles then halo copies, their stencils and id order (positions
+        // do not change during the kick); the dust density and momentum they deposit into the
+        // interior cells, in id order; then their ghosts.
+        for li in 0..blocks.len() {
+            let g = &self.blocks[li].geom;
+            let (list, order, st) = (&mut lists[li], &mut orders[li], &mut stencils[li]);
+            list.clear();
+            list.extend((0..blocks[li].len()).map(|i| blocks[li].get(i)));
+            list.extend(halos[li].iter().map(|h| {
+                let mut p = h.p;
+                p.x = [0, 1, 2].map(|d| p.x[d] + h.shift[d]);
+                p
+            }));
+            br::id_order(list, order);
+            st.clear();
+            st.extend(list.iter().map(|p| br::local_stencils(dom, par.kernel, p.x, g)));
+            let rd = &mut rho_d[li];
+            rd.fill(0.0);
+            for &i in order.iter() {
+                br::deposit_dust(g, &st[i], &list[i], vol, rd);
+            }
+        }
+        for d in 0..3 {
+            self.exch
+                .exchange(comm, d, true, rho_d, br::DUST_VARS, &br::dust_signs(d));
+        }
+        // 2. Kicks of own and halo particles from the same gas state; 3. deposits of what
+        // they gained, with the opposite sign, into the gas, in id order.
+        for li in 0..blocks.len() {
+            let b = &mut self.blocks[li];
+            let g = b.geom.clone();
+            let nloc = blocks[li].len();
+            let (list, order, st) = (&lists[li], &orders[li], &stencils[li]);
+            dmom.clear();
+            for (i, p) in list.iter().enumerate() {
+                let (rho_g, u, cs) = crate::particles::push::gas_at(b, gas, par.field, &st[i], true);
+                let (rd, vbar) = br::dust_at(&g, &st[i], &rho_d[li], p.v);
+                let eps = rd / rho_g;
+                let ts = match par.law {
+                    crate::particles::DragLaw::Epstein => {
+                        crate::particles::drag::epstein(par.grain.0, par.grain.1, rho_g, cs)
+                    }
+                    _ => par.t_stop,
+                };
+                let v1: [f64; 3] = std::array::from_fn(|q| {
+                    br::coupled_kick_dispersed(p.v[q], vbar[q], u[q], par.accel[q], ts, eps, h)
+                });
+                // What the drag took from the gas: the particle's gain less the external
+                // acceleration's impulse and work.
+                let vm: [f64; 3] =
+                    std::array::from_fn(|q| br::kick_mean_velocity(p.v[q], vbar[q], u[q], par.accel[q], ts, eps, h));
+                dmom.push(br::drag_gain(p, v1, par.accel, h, vm));
+                if i < nloc {
+                    for q in 0..3 {
+                        blocks[li].v[q][i] = v1[q];
+                    }
+                }
+            }
+            let len = g.len;
+            for &i in order {
+                let dm = dmom[i];
+                for q in 0..3 {
+                    let arr = &mut b.u[(gas.var0 + MX + q) * len..(gas.var0 + MX + q + 1) * len];
+                    br::deposit(&g, &st[i], -dm[q] / vol, arr);
+                }
+                if gas.nvar > EN {
+                    let arr = &mut b.u[(gas.var0 + EN) * len..(gas.var0 + EN + 1) * len];
+                    br::deposit(&g, &st[i], -dm[3] / vol, arr);
+                }
+            }
+        }
+    }
+
+    /// Copies of the particles within `w[d]` cells of each local block's faces into the
+    /// blocks next to them (periodic images with their shift), for the deposits of the
+    /// back-reaction and the collision search.
+    fn collect_halos(&mut self, w: [i64; 3]) {
+        let t0 = Instant::now();
+        let (dom, dec) = (&self.setup.dom, &self.setup.dec);
+        let ps = self.parts.as_mut().unwrap();
+        for h in ps.halos.iter_mut() {
+            h.clear();
+        }
+        for o in ps.out.iter_mut() {
+            o.clear();
+        }
+        let first = ps.block_ids[0];
+        for li in 0..ps.blocks.len() {
+            let g = &dec.blocks[ps.block_ids[li]];
+            let p = &ps.blocks[li];
+            for i in 0..p.len() {
+                let x = [p.x[0][i], p.x[1][i], p.x[2][i]];
+                let near = (0..3).any(|d| {
+                    if !dom.active[d] {
+                        return false;
+                    }
+                    let c = ((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64;
+                    c - (g.off[d] as i64) < w[d] || (g.off[d] + g.n[d]) as i64 - 1 - c < w[d]
+                });
+                if !near {
+                    continue;
+                }
+                for &(nb, shift) in &ps.targets[li] {
+                    let xs = [x[0] + shift[0], x[1] + shift[1], x[2] + shift[2]];
+                    if !crate::exchange::particles::in_halo(dom, dec, nb, xs, w) {
+                        continue;
+                    }
+                    let rec = p.get(i);
+                    let owner = dec.owner[nb];
+                    if owner == self.rank {
+                        ps.halos[nb - first].push(Halo { p: rec, shift });
+                    } else if let Some(k) = ps.peers.index(owner) {
+                        ps.out[k].push(f64::from_bits(nb as u64));
+                        ps.out[k].extend_from_slice(&shift);
+                        ps.out[k].extend_from_slice(&rec.to_words());
+                    }
+                }
+            }
+        }
+        ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        for buf in &ps.inp {
+            for rec in buf.chunks_exact(RECORD + 4) {
+                let nb = rec[0].to_bits() as usize;
+                ps.halos[nb - first].push(Halo {
+                    p: Particle::from_words(&rec[4..]),
+                    shift: [rec[1], rec[2], rec[3]],
+                });
+            }
+        }
+        self.exchange_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Hit-and-stick collisions at the end of a step (see [`crate::particles::sticking`]):
+    /// the cell rule in one pass, the radius rule in rounds (halo copies, mutual nearest
+    /// pairs merged, aggregates migrated) until no rank finds a pair.
+    fn stick(&mut self) {
+        let t0 = Instant::now();
+        let dom = &self.setup.dom;
+        let ps = self.parts.as_mut().unwrap();
+        let halo_w = match &ps.sticking {
+            None => return,
+            Some(StickMode::Cell) => {
+                for p in ps.blocks.iter_mut() {
+                    ps.merges += stick_cells(dom, p, &mut ps.stick_work);
+                }
+                None
+            }
+            Some(StickMode::Radius(st)) => Some(st.halo),
+        };
+        if let Some(w) = halo_w {
+            loop {
+                self.collect_halos(w);
+                let ps = self.parts.as_mut().unwrap();
+                let Some(StickMode::Radius(st)) = &ps.sticking else {
+                    unreachable!()
+                };
+                let mut merged = 0u64;
+                let dom = &self.setup.dom;
+                for li in 0..ps.blocks.len() {
+                    let g = &self.setup.dec.blocks[ps.block_ids[li]];
+                    merged += st.radius_round(dom, g, &mut ps.blocks[li], &ps.halos[li], &mut ps.stick_work);
+                }
+                ps.merges += merged;
+                ps.stick_rounds += 1;
+                self.migrate();
+                let mut total = 0u64;
+                self.comm.all_reduce_into(&merged, &mut total, SystemOperation::sum());
+                if total == 0 {
+                    break;
+                }
+            }
+        } else {
+            // An aggregate's centre of mass may round into the next cell, even the next block.
+            self.migrate();
+        }
+        self.parts.as_mut().unwrap().stick_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// Hands every particle that left its block to the block that owns it now: a move on
+    /// this rank, one message per neighbouring rank otherwise. Outflow faces remove
+    /// particles (counted), periodic ones wrap them, reflecting ones mirror them.
+    fn migrate(&mut self) {
+        let t0 = Instant::now();
+        let ps = self.parts.as_mut().unwrap();
+        let (dom, dec) = (&self.setup.dom, &self.setup.dec);
+        for o in ps.out.iter_mut() {
+            o.clear();
+        }
+        ps.moves.clear();
+        for (li, p) in ps.blocks.iter_mut().enumerate() {
+            let gid = ps.block_ids[li];
+            let mut i = 0;
+            while i < p.len() {
+                if p.stays(i) {
+                    i += 1;
+                    continue;
+                }
+                let mut x = [p.x[0][i], p.x[1][i], p.x[2][i]];
+                let mut v = [p.v[0][i], p.v[1][i], p.v[2][i]];
+                match place(dom, dec, &mut x, &mut v) {
+                    Place::Lost => {
+                        p.swap_remove(i);
+                        ps.lost += 1;
+                    }
+                    Place::Block(nb) => {
+                        for q in 0..3 {
+                            p.x[q][i] = x[q];
+                            p.v[q][i] = v[q];
+                        }
+                        if nb == gid {
+                            i += 1;
+                            continue;
+                        }
+                        let owner = dec.owner[nb];
+                        if owner == self.rank {
+                            ps.moves.push((nb, p.get(i)));
+                            p.swap_remove(i);
+                        } else if let Some(k) = ps.peers.index(owner) {
+                            ps.out[k].push(f64::from_bits(nb as u64));
+                            ps.out[k].extend_from_slice(&p.get(i).to_words());
+                            p.swap_remove(i);
+                        } else {
+                            // Farther than a neighbour: cannot be routed; reported as a failure.
+                            ps.stray += 1;
+                            i += 1;
+                        }
+                    }
+                }
+            }
+            p.forget_stays();
+        }
+        ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        let first = ps.block_ids[0];
+        for buf in &ps.inp {
+            for rec in buf.chunks_exact(RECORD + 1) {
+                let nb = rec[0].to_bits() as usize;
+                ps.blocks[nb - first].push(&Particle::from_words(&rec[1..]));
+            }
+        }
+        for (nb, p) in ps.moves.drain(..) {
+            ps.blocks[nb - first].push(&p);
+        }
+        self.exchange_s += t0.elapsed().as_secs_f64();
+    }
+}

@@ -1,0 +1,343 @@
+//! The operator order of one step: the split fluid sweeps x-y-z on even steps and z-y-x on
+//! odd ones, with a magnetic field the constrained-transport field step after (before) each
+//! fluid sweep, the particles' opening and closing halves around them, and the ghost
+//! exchanges each operator needs, overlapped with work where the data allow.
+
+use std::time::Instant;
+
+use mpi::topology::SimpleCommunicator;
+use smallvec::SmallVec;
+
+use super::Sim;
+use crate::config::FluidKind;
+use crate::exchange::GhostExchange;
+use crate::fluid::{Block, MX, RHO};
+use crate::mesh::NG;
+use crate::particles::Particles;
+use crate::scene::Setup;
+use crate::sweep::{mhd_floors, sweep_block, FloorCount, Part, SweepWork};
+
+impl Sim<'_> {
+    /// Advances every block by one split step of `dt`: sweeps x-y-z on even steps, z-y-x on
+    /// odd ones, each after the exchange of the ghosts it needs.
+    pub fn advance(&mut self, dt: f64) {
+        self.advance_keeping(dt, None);
+    }
+
+    /// [`Sim::advance`], and with `keep` (when [`Sim::keeps_particles`]) the positions and
+    /// velocities of the step's start left in `keep` (one per local block, the buffers
+    /// reused) and the changes to the lists logged ([`Particles::start_log`]): the opening
+    /// kick and drift write the moved particles into the buffers of `keep` swapped in, so
+    /// that the state a redo of the step needs costs no copy of its own.
+    pub(super) fn advance_keeping(&mut self, dt: f64, keep: Option<&mut Vec<Particles>>) {
+        if self.parts.is_some() {
+            // Particles: first half kick with the gas at t, drift, migration.
+            self.open_particles(dt, keep);
+        }
+        let order = if self.step.is_multiple_of(2) {
+            [0, 1, 2]
+        } else {
+            [2, 1, 0]
+        };
+        if self.setup.fluids.mhd.is_some() {
+            self.mhd_ops(order, dt);
+        } else {
+            self.gas_sweeps(order, dt);
+        }
+        if self.parts.is_some() {
+            // Particles: second half kick with the gas at t + dt, collisions.
+            self.close_particles(dt);
+        }
+    }
+
+    /// The fluid sweeps and field steps of a step with a magnetic field, along the
+    /// directions of `order`.
+    fn mhd_ops(&mut self, order: [usize; 3], dt: f64) {
+        // Fluid and field steps per direction, in the adjoint order on odd steps
+        // (F_x M_x F_y M_y F_z M_z, then M_z F_z M_y F_y M_x F_x): second order.
+        // A field step followed by a fluid sweep (along its own direction on odd steps,
+        // along the next one on even steps) runs while the fluid's ghosts for that sweep
+        // travel: it does not change the fluid.
+        let even = self.step.is_multiple_of(2);
+        let active = self.setup.dom.active;
+        let mut ops: SmallVec<[(bool, usize); 6]> = SmallVec::new();
+        for d in order {
+            if even {
+                ops.extend([(true, d), (false, d)]);
+            } else {
+                ops.extend([(false, d), (true, d)]);
+            }
+        }
+        ops.retain(|&mut (fluid, d)| !fluid || active[d]);
+        for (i, &(fluid, d)) in ops.iter().enumerate() {
+            let prev = i.checked_sub(1).map(|j| ops[j]);
+            if fluid {
+                // After a field step, which exchanged the fluids' ghosts for this sweep.
+                self.mhd_fluid_sweep(d, dt, prev.is_some_and(|p| !p.0));
+            } else {
+                // After a fluid sweep along d the field's ghosts are current.
+                let next_fluid = ops.get(i + 1).filter(|op| op.0).map(|op| op.1);
+                self.ct_sweep(d, dt, prev == Some((true, d)), next_fluid);
+            }
+        }
+        if ops.last().is_some_and(|op| !op.0) {
+            // The step ended with a field step (every even step; an odd one when x is
+            // inactive, its field step along x coming last): the upper faces of each block's last
+            // cells (owned by the next block) are brought up to date and the floors
+            // applied to the new field, so that the time step, the outputs and the next
+            // step see the same state on any decomposition.
+            let t0 = Instant::now();
+            let bv = self.setup.fluids.mhd.unwrap();
+            for e in 0..3 {
+                self.exch
+                    .exchange_vars(self.comm, e, false, &mut self.blocks, bv..bv + 3, 1, &self.signs[e]);
+            }
+            self.exchange_s += t0.elapsed().as_secs_f64();
+            self.floor_field_changes();
+        }
+    }
+
+    /// The sweep of every fluid along `d` in a scene with a magnetic field, after the ghosts
+    /// it needs: the fluids' along `d`, the field's along `d` with edges and corners (the
+    /// cell-centred field of a ghost cell reads faces of its neighbours), the ionized fluid
+    /// reading the cell-centred field.
+    /// With `fluid_ghosts` the fluids' ghosts along `d` are current (exchanged during the
+    /// field step before): only the field's are exchanged. It leaves the ghosts of the face
+    /// field that a field step along `d` reads current (the sweep does not change the
+    /// field). Only for an active `d`.
+    fn mhd_fluid_sweep(&mut self, d: usize, dt: f64, fluid_ghosts: bool) {
+        debug_assert!(self.setup.dom.active[d] && self.setup.fluids.nvar > 0);
+        let t0 = Instant::now();
+        let bv = self
+            .setup
+            .fluids
+            .mhd
+            .expect("the sweeps without a field are gas_sweeps");
+        // The cell-centred field of the ghosts along d reads their upper transverse faces:
+        // one layer of face ghosts across d first, then everything along d (the kernel reads
+        // three ghost layers, the field of the third its fourth face).
+        self.field_ghosts_across(d, bv..bv + 3);
+        let vars = if fluid_ghosts { bv..bv + 3 } else { 0..bv + 3 };
+        self.exch
+            .exchange_vars(self.comm, d, true, &mut self.blocks, vars, NG, &self.signs[d]);
+        let t1 = Instant::now();
+        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
+        for b in self.blocks.iter_mut() {
+            let len = b.geom.len;
+            self.bcen.resize(3 * len, 0.0);
+            crate::mhd::cell_centred(&b.geom, dom.active, &b.u[bv * len..(bv + 3) * len], &mut self.bcen);
+            for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
+                let bc = (fl.kind == FluidKind::Ionized).then_some(&self.bcen[..]);
+                // For the ionized fluid, floors before the sweep too: the field step since the
+                // last sweep changed the thermal pressure.
+                let floors_before = bc.is_some();
+                let (fc, work) = (&mut self.floors[fi], &mut self.work);
+                sweep_block(
+                    dom,
+                    b,
+                    fl,
+                    d,
+                    dt,
+                    lim,
+                    work,
+                    fc,
+                    bc,
+                    Part::All,
+                    &mut || {},
+                    floors_before,
+                );
+            }
+        }
+        self.exchange_s += (t1 - t0).as_secs_f64();
+        self.sweep_s[d] += t1.elapsed().as_secs_f64();
+    }
+
+    /// The fluid sweeps of a step without a magnetic field, along the active directions of
+    /// `order`. Each sweep but the last first advances the cells within the ghost depth of
+    /// the faces normal to the next direction, then starts that direction's ghost exchange
+    /// and advances its other cells while the messages travel (the same bits as whole
+    /// sweeps: the lines of a sweep are independent).
+    fn gas_sweeps(&mut self, order: [usize; 3], dt: f64) {
+        let nvar = self.setup.fluids.nvar;
+        let dirs: SmallVec<[usize; 3]> = order.into_iter().filter(|&d| self.setup.dom.active[d]).collect();
+        if nvar == 0 || dirs.is_empty() {
+            return;
+        }
+        let t0 = Instant::now();
+        self.exch
+            .exchange(self.comm, dirs[0], false, &mut self.blocks, nvar, &self.signs[dirs[0]]);
+        self.exchange_s += t0.elapsed().as_secs_f64();
+        let (setup, work, floors) = (&self.setup, &mut self.work, &mut self.floors);
+        for (i, &d) in dirs.iter().enumerate() {
+            let t0 = Instant::now();
+            let Some(&e) = dirs.get(i + 1) else {
+                sweep_blocks(setup, &mut self.blocks, d, dt, Part::All, work, floors, &mut || {});
+                self.sweep_s[d] += t0.elapsed().as_secs_f64();
+                break;
+            };
+            let faces = Part::Faces { e, depth: NG };
+            sweep_blocks(setup, &mut self.blocks, d, dt, faces, work, floors, &mut || {});
+            let t1 = Instant::now();
+            let inner_s = fluids_exchange_overlapped(
+                &mut self.exch,
+                self.comm,
+                &mut self.blocks,
+                e,
+                nvar,
+                &self.signs[e],
+                |blocks, poll| {
+                    let inner = Part::Inner { e, depth: NG };
+                    sweep_blocks(setup, blocks, d, dt, inner, work, floors, poll);
+                },
+            );
+            let ex = t1.elapsed().as_secs_f64() - inner_s;
+            self.exchange_s += ex;
+            self.sweep_s[d] += t0.elapsed().as_secs_f64() - ex;
+        }
+    }
+
+    /// One ghost layer of variables `vars` across every active direction but `d` (no
+    /// corners): the transverse neighbours a sweep or field step along `d` reads.
+    fn field_ghosts_across(&mut self, d: usize, vars: std::ops::Range<usize>) {
+        for e in (0..3).filter(|&e| e != d) {
+            self.exch
+                .exchange_vars(self.comm, e, false, &mut self.blocks, vars.clone(), 1, &self.signs[e]);
+        }
+    }
+
+    /// The floors of the ionized fluid's interior cells after a field step (upper faces
+    /// current).
+    fn floor_field_changes(&mut self) {
+        let (dom, bv) = (&self.setup.dom, self.setup.fluids.mhd.unwrap());
+        for (fi, fl) in self.setup.fluids.list.iter().enumerate() {
+            if fl.kind != FluidKind::Ionized || (fl.density_floor <= 0.0 && fl.pressure_floor <= 0.0) {
+                continue;
+            }
+            for b in self.blocks.iter_mut() {
+                let len = b.geom.len;
+                self.bcen.resize(3 * len, 0.0);
+                crate::mhd::cell_centred(&b.geom, dom.active, &b.u[bv * len..(bv + 3) * len], &mut self.bcen);
+                mhd_floors(b, fl, &self.bcen, &mut self.floors[fi]);
+            }
+        }
+    }
+
+    /// The constrained-transport step of the field along `d` (also along an inactive `d`,
+    /// whose constraint part acts), with the velocity of the ionized fluid. With
+    /// `field_ghosts` the ghosts of the face field are current to the depth this step reads
+    /// (a fluid sweep along `d` just exchanged them, and deeper): only the velocity's are
+    /// exchanged. With `next_fluid = Some(e)` a fluid sweep along `e` follows: the fluids'
+    /// ghosts along `e` (the step does not change the fluids) are exchanged while it runs.
+    fn ct_sweep(&mut self, d: usize, dt: f64, field_ghosts: bool, next_fluid: Option<usize>) {
+        let t0 = Instant::now();
+        let bv = self.setup.fluids.mhd.unwrap();
+        let gas = self
+            .setup
+            .fluids
+            .list
+            .iter()
+            .find(|f| f.kind == FluidKind::Ionized)
+            .expect("[mhd] has an ionized fluid");
+        // The velocity v_d of the interior cells into the scratch variable after the field,
+        // then the ghosts of both (of the velocity alone after a fluid sweep along d): one
+        // layer across d (with corners along d after it), three layers along d (the reach of
+        // the limited upwind flux).
+        let (rho, m, vs) = (gas.var0 + RHO, gas.var0 + MX + d, bv + 3);
+        for b in self.blocks.iter_mut() {
+            let g = &b.geom;
+            let len = g.len;
+            for k in g.ng[2]..g.ng[2] + g.n[2] {
+                for j in g.ng[1]..g.ng[1] + g.n[1] {
+                    let r = g.idx(g.ng[0], j, k);
+                    for c in r..r + g.n[0] {
+                        b.u[vs * len + c] = b.u[m * len + c] / b.u[rho * len + c];
+                    }
+                }
+            }
+        }
+        let vars = if field_ghosts { vs..vs + 1 } else { bv..bv + 4 };
+        self.field_ghosts_across(d, vars.clone());
+        self.exch
+            .exchange_vars(self.comm, d, true, &mut self.blocks, vars, 3, &self.signs[d]);
+        let t1 = Instant::now();
+        self.exchange_s += (t1 - t0).as_secs_f64();
+        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
+        let ct_work = &mut self.ct_work;
+        let mut step_blocks = |blocks: &mut [Block], poll: &mut dyn FnMut()| {
+            for b in blocks.iter_mut() {
+                let len = b.geom.len;
+                let g = b.geom.clone();
+                let (faces, vd) = b.u[bv * len..(bv + 4) * len].split_at_mut(3 * len);
+                crate::mhd::ct::ct_step(&g, dom.active, dom.dx, faces, vd, d, dt, lim, ct_work);
+                poll();
+            }
+        };
+        let Some(e) = next_fluid else {
+            step_blocks(&mut self.blocks, &mut || {});
+            self.sweep_s[d] += t1.elapsed().as_secs_f64();
+            return;
+        };
+        // The fluids' variables only (0..bv): the field and the velocity after them are this
+        // step's own.
+        let step_s = fluids_exchange_overlapped(
+            &mut self.exch,
+            self.comm,
+            &mut self.blocks,
+            e,
+            bv,
+            &self.signs[e],
+            step_blocks,
+        );
+        self.sweep_s[d] += step_s;
+        self.exchange_s += t1.elapsed().as_secs_f64() - step_s;
+    }
+}
+
+/// The ghost exchange of variables `0..nvar` (the fluids'; with a field, those before it)
+/// along `e` (4 layers, no corners) with `work` running on the blocks while the messages
+/// travel ([`GhostExchange::exchange_overlapped`]). Returns the seconds of `work` without
+/// its calls of `poll`: the time the MPI library spends moving messages counts as exchange.
+fn fluids_exchange_overlapped(
+    exch: &mut GhostExchange,
+    comm: &SimpleCommunicator,
+    blocks: &mut [Block],
+    e: usize,
+    nvar: usize,
+    signs: &[f64],
+    work: impl FnOnce(&mut [Block], &mut dyn FnMut()),
+) -> f64 {
+    let mut work_s = 0.0;
+    exch.exchange_overlapped(comm, e, false, blocks, 0..nvar, NG, signs, |blocks, poll| {
+        let mut poll_s = 0.0;
+        let mut timed_poll = || {
+            let t = Instant::now();
+            poll();
+            poll_s += t.elapsed().as_secs_f64();
+        };
+        let t = Instant::now();
+        work(blocks, &mut timed_poll);
+        work_s = t.elapsed().as_secs_f64() - poll_s;
+    });
+    work_s
+}
+
+/// The sweep along `d` of every fluid of `blocks` (no magnetic field) in the cells of
+/// `part`, calling `poll` between sets of lines.
+#[allow(clippy::too_many_arguments)]
+fn sweep_blocks(
+    setup: &Setup,
+    blocks: &mut [Block],
+    d: usize,
+    dt: f64,
+    part: Part,
+    work: &mut SweepWork,
+    floors: &mut [FloorCount],
+    poll: &mut dyn FnMut(),
+) {
+    let lim = setup.cfg.scheme.limiter;
+    for b in blocks.iter_mut() {
+        for (fl, fc) in setup.fluids.list.iter().zip(floors.iter_mut()) {
+            sweep_block(&setup.dom, b, fl, d, dt, lim, work, fc, None, part, poll, false);
+        }
+    }
+}

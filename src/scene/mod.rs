@@ -1,0 +1,189 @@
+//! A scene: the problem file resolved into what a run starts from, before anything runs or
+//! is written — the grid, the blocks and their owners, the fluids and their variable layout,
+//! the initial condition and the initial particles — checked against the limits of the
+//! machine. This is also what `piernik-mpi --check` prints.
+//!
+//! No MPI and no files written here: the ranks each resolve the same scene.
+
+pub mod memory;
+#[cfg(test)]
+mod tests;
+
+use std::path::Path;
+
+use crate::config::limits;
+use crate::config::{Config, FluidKind};
+use crate::error::RunError;
+use crate::fluid::Fluids;
+use crate::mesh::{Decomposition, Domain};
+use crate::particles::Particle;
+use crate::problems::{self, Problem};
+
+/// Everything a scene resolves to before anything runs (also what `--check` prints).
+pub struct Setup {
+    /// The scene.
+    pub cfg: Config,
+    /// The grid.
+    pub dom: Domain,
+    /// Blocks and owners.
+    pub dec: Decomposition,
+    /// Fluids and variable layout.
+    pub fluids: Fluids,
+    /// The initial condition.
+    pub problem: Box<dyn Problem>,
+    /// The initial particles of the whole domain (empty without `[particles]`).
+    pub particles: Vec<Particle>,
+}
+
+impl Setup {
+    /// Resolves and checks a scene for `nranks` ranks; relative file names in the scene are
+    /// taken from `base_dir` (the problem file's folder). No file is written.
+    pub fn new(cfg: Config, nranks: usize, base_dir: &Path) -> Result<Setup, RunError> {
+        let dom = Domain::from_config(&cfg);
+        let dec = Decomposition::new(&dom, cfg.domain.blocks.as_deref(), nranks)?;
+        let fluids = Fluids::from_config(&cfg);
+        let problem = problems::create(&cfg, &fluids, &dom)?;
+        let mut particles = Vec::new();
+        if let Some(pc) = &cfg.particles {
+            if pc.sticking.mode == crate::config::StickingMode::Radius {
+                let st = crate::particles::sticking::Sticking::new(
+                    &dom,
+                    crate::particles::sticking::sticking_radius(&dom, pc),
+                );
+                for d in (0..3).filter(|&d| dom.active[d]) {
+                    let wraps = dom.bc[d][0] == crate::mesh::Boundary::Periodic;
+                    if (dec.nb[d] > 1 || wraps) && st.halo[d] > dec.bsize[d] as i64 {
+                        return crate::error::input_err(format!(
+                            "particles.sticking.radius = {}: the neighbour search needs blocks at least {} cells wide \
+                             (2 radii + 1 cell) along dimension {d}, but they are {}; use fewer blocks \
+                             (domain.blocks) or ranks, or a smaller radius",
+                            st.r, st.halo[d], dec.bsize[d]
+                        ));
+                    }
+                }
+            }
+            particles = crate::particles::init::initial_particles(&pc.init, &dom, base_dir)?;
+            problem.init_particles(&dom, &mut particles)?;
+        }
+        Ok(Setup {
+            particles,
+            cfg,
+            dom,
+            dec,
+            fluids,
+            problem,
+        })
+    }
+
+    /// A human-readable description of the resolved set-up.
+    pub fn describe(&self) -> String {
+        let d = &self.dom;
+        let nd = d.ndim;
+        let mut s = String::new();
+        s += &format!("problem      {}\n", self.cfg.problem.name);
+        if !self.cfg.problem.params.is_empty() {
+            s += &format!("  parameters {}\n", toml::Value::Table(self.cfg.problem.params.clone()));
+        }
+        s += &format!(
+            "domain       n = {:?}, lo = {:?}, hi = {:?}\n",
+            &d.n[..nd],
+            &d.lo[..nd],
+            &d.hi[..nd]
+        );
+        s += &format!("  dx         {:?}\n", &d.dx[..nd]);
+        s += &format!(
+            "  boundary   {}\n",
+            (0..nd)
+                .map(|i| format!("{:?}/{:?}", d.bc[i][0], d.bc[i][1]).to_lowercase())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        s += &format!(
+            "blocks       {:?} of {:?} cells ({} blocks, {} ghost cells per side)\n",
+            &self.dec.nb[..nd],
+            &self.dec.bsize[..nd],
+            self.dec.blocks.len(),
+            crate::mesh::NG
+        );
+        for r in 0..self.dec.nranks {
+            let lb = self.dec.local_blocks(r);
+            s += &format!("  rank {r:<5} blocks {}..={} ({})\n", lb[0], lb[lb.len() - 1], lb.len());
+        }
+        s += &format!(
+            "time         t_end = {}, cfl = {}, max_steps = {}\n",
+            self.cfg.time.t_end,
+            self.cfg.time.cfl,
+            if self.cfg.time.max_steps == u64::MAX {
+                "none".to_string()
+            } else {
+                self.cfg.time.max_steps.to_string()
+            }
+        );
+        s += &format!("scheme       RTVD, limiter = {}\n", self.cfg.scheme.limiter.name());
+        if self.fluids.list.iter().any(|f| f.hlld) {
+            s += "  ionized    MUSCL-Hancock sweeps with the HLLD flux (mhd.flux = \"hlld\")\n";
+        }
+        for f in &self.fluids.list {
+            s += &format!("fluid        {} ({:?}", f.name, f.kind);
+            match f.kind {
+                FluidKind::Adiabatic | FluidKind::Ionized => s += &format!(", gamma = {}", f.gamma),
+                FluidKind::Isothermal => s += &format!(", c_s = {}", f.cs_iso),
+                FluidKind::Dust => {}
+            }
+            s += &format!(
+                ", floors rho {} p {}, freezing_smooth {})\n",
+                f.density_floor, f.pressure_floor, f.freezing_smooth
+            );
+        }
+        let o = &self.cfg.output;
+        s += &format!(
+            "output       dir = {}, name = {}, dt = {}, every = {}\n",
+            o.dir.display(),
+            o.base_name(&self.cfg.problem.name),
+            o.dt.map(|x| x.to_string()).unwrap_or("-".into()),
+            o.every.map(|x| x.to_string()).unwrap_or("-".into())
+        );
+        s
+    }
+}
+
+/// The path `piernik-mpi --check` takes for a problem file's `text` on `nranks` ranks,
+/// without MPI and without writing anything: parse, build and check the scene
+/// ([`Config::from_tree`]), check its memory against this machine ([`memory::check_memory`]) and
+/// resolve the set-up ([`Setup::new`]). Relative file names are taken from the current
+/// folder.
+pub fn validate_text(text: &str, nranks: usize) -> Result<Setup, RunError> {
+    validate_text_with(
+        text,
+        nranks,
+        memory::local_ranks(nranks),
+        memory::machine_memory(),
+        Path::new(""),
+    )
+}
+
+/// [`validate_text`] against `memory` bytes shared by `local` ranks, with relative file
+/// names taken from `base_dir`.
+pub fn validate_text_with(
+    text: &str,
+    nranks: usize,
+    local: usize,
+    memory: Option<f64>,
+    base_dir: &Path,
+) -> Result<Setup, RunError> {
+    validate_tree_with(limits::parse_text(text, "<text>")?, nranks, local, memory, base_dir)
+}
+
+/// [`validate_text_with`] from the parsed TOML tree of a problem file (with any `--set`
+/// overrides applied).
+pub fn validate_tree_with(
+    tree: toml::Table,
+    nranks: usize,
+    local: usize,
+    memory: Option<f64>,
+    base_dir: &Path,
+) -> Result<Setup, RunError> {
+    let cfg = Config::from_tree(tree)?;
+    memory::check_memory_against(&cfg, nranks, local, memory, base_dir)?;
+    Setup::new(cfg, nranks, base_dir)
+}
