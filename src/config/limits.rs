@@ -7,7 +7,8 @@
 //!   file-name stems, and `output.dir` holds no NUL or control character (it is otherwise
 //!   taken as given: no `~` or `$VAR` expansion);
 //!
-//! The memory a scene needs is checked once it is resolved ([`crate::scene::memory`]).
+//! The memory a scene needs is checked once it is resolved, by the scene set-up (which sits
+//! above the configuration and is not named here).
 
 use crate::config::Config;
 use crate::error::{input_err, RunError};

@@ -3,6 +3,10 @@
 //! The file is read into a TOML tree, the `--set KEY=VALUE` overrides are applied to the
 //! tree, and the tree is then deserialised into typed sections with unknown keys refused.
 //! Every rejection is a [`RunError::Input`] naming the key, the value and what is allowed.
+//!
+//! Owns the problem file's vocabulary (every section and enum a file may name) and the
+//! checks of the file on its own. The lowest layer: it imports nothing of the code but the
+//! error type, knows no grid, block, rank or file beyond the problem file it is given.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -20,6 +24,16 @@ mod validate;
 pub use messages::{nearest, parse_section};
 pub use particles::*;
 pub use sections::*;
+
+/// Ghost cells per side in each active dimension (the mesh re-exports it as `mesh::NG`; it
+/// lives here because the smallest block the problem file may ask for depends on it).
+///
+/// The RTVD step is a first-order half step followed by the limited second-order full step:
+/// the full-step flux at face i+1/2 needs half-step values in cells i-1 .. i+2, each of which
+/// needs the initial state one cell further out, so a sweep needs 3 ghost cells. The fourth
+/// is kept for the constrained-transport magnetic field (face-centred field averaged to cell
+/// centres, and its EMF stencil), so that adding MHD does not change the block layout.
+pub const NG: usize = 4;
 
 /// A resolved, validated scene.
 #[derive(Debug, Clone)]

@@ -244,7 +244,7 @@ pub enum MhdFlux {
     /// The RTVD kernel, the fast speed as freezing speed (the default).
     #[default]
     Rtvd,
-    /// MUSCL–Hancock with the HLLD Riemann solver ([`crate::mhd::hlld`]).
+    /// MUSCL–Hancock with the HLLD Riemann solver (the `mhd::hlld` module).
     Hlld,
 }
 

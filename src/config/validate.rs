@@ -75,24 +75,24 @@ impl Config {
             for i in 0..nd {
                 if b[i] < 1 || !d.n[i].is_multiple_of(b[i]) {
                     let ok: Vec<String> = (1..=d.n[i])
-                        .filter(|&k| d.n[i].is_multiple_of(k) && (d.n[i] == 1 || d.n[i] / k >= crate::mesh::NG))
+                        .filter(|&k| d.n[i].is_multiple_of(k) && (d.n[i] == 1 || d.n[i] / k >= super::NG))
                         .map(|k| k.to_string())
                         .collect();
                     return input_err(format!(
                         "domain.blocks[{i}] = {}: must divide domain.n[{i}] = {} into blocks of at least {} cells; use one of {}",
                         b[i],
                         d.n[i],
-                        crate::mesh::NG,
+                        super::NG,
                         ok.join(", ")
                     ));
                 }
                 let bs = d.n[i] / b[i];
-                if d.n[i] > 1 && bs < crate::mesh::NG {
+                if d.n[i] > 1 && bs < super::NG {
                     return input_err(format!(
                         "domain.blocks[{i}] = {}: blocks of {bs} cells are thinner than the {} ghost cells the scheme needs; use at most {} blocks",
                         b[i],
-                        crate::mesh::NG,
-                        d.n[i] / crate::mesh::NG
+                        super::NG,
+                        d.n[i] / super::NG
                     ));
                 }
             }

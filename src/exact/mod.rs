@@ -59,6 +59,8 @@
 //! invariants and the Fubini–Bessel series, dust mass conservation) in a few
 //! milliseconds; the main test suite can call it to validate the reference
 //! before using it.
+//!
+//! Owns the reference solutions only; no MPI, no files, nothing of the grid.
 
 use std::f64::consts::PI;
 

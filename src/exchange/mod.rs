@@ -10,6 +10,10 @@
 //!
 //! The code knows nothing of physics: arrays are `nvar` variables of the block layout of
 //! [`crate::mesh::BlockGeom`], and reflection signs come from the caller.
+//!
+//! Owns every MPI message of field and particle data (ghost layers, particle migration and
+//! halos). No physics here: it copies the variables and particles it is handed, with the
+//! signs a boundary asks for; it imports only the mesh.
 
 pub mod particles;
 

@@ -4,6 +4,9 @@
 //! that a tube along y or z is the same computation as along x) and, if adiabatic, the total
 //! energy density. All fluids of a block share one array, variable-major: variable `v` of
 //! cell `c` is `u[v * len + c]` (see [`crate::mesh::BlockGeom`]).
+//!
+//! Owns the fluids' state and its layout. A kernel layer: no MPI, no files; it imports only
+//! the configuration and the mesh.
 
 use crate::config::{Config, FluidKind};
 use crate::mesh::BlockGeom;

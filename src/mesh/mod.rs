@@ -6,19 +6,13 @@
 //!
 //! Block arrays are stored x fastest: index = i + nx_tot (j + ny_tot k) with ghost-inclusive
 //! sizes, one contiguous array per variable.
+//!
+//! Owns the geometry (domain, blocks, ghost-inclusive indexing, owners). A kernel layer: no
+//! MPI, no files, no physics; it imports only the configuration.
 
-pub use crate::config::Boundary;
 use crate::config::Config;
+pub use crate::config::{Boundary, NG};
 use crate::error::{input_err, RunError};
-
-/// Ghost cells per side in each active dimension.
-///
-/// The RTVD step is a first-order half step followed by the limited second-order full step:
-/// the full-step flux at face i+1/2 needs half-step values in cells i-1 .. i+2, each of which
-/// needs the initial state one cell further out, so a sweep needs 3 ghost cells. The fourth
-/// is kept for the constrained-transport magnetic field (face-centred field averaged to cell
-/// centres, and its EMF stencil), so that adding MHD does not change the block layout.
-pub const NG: usize = 4;
 
 /// The global grid.
 #[derive(Debug, Clone)]

@@ -4,6 +4,10 @@
 //! rank writes the interior of its blocks as hyperslabs of `/data/grid_0000000000/<field>`
 //! (shape nz, ny, nx; x fastest). Files are written under a temporary name and renamed once
 //! complete and closed by every rank.
+//!
+//! Owns the files a run writes (GDF outputs, checkpoints' datasets, the XDMF index, the
+//! summary). No physics: it writes the fields and particles it is given and derives no state
+//! but the primitive variables of the output.
 
 pub mod h5par;
 pub mod xdmf;

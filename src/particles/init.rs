@@ -1,6 +1,6 @@
 //! Initial particle sets from `[particles.init]`: a lattice, random positions in a region, or
 //! a file (CSV with a header `x,y,z,vx,vy,vz,mass`, or an HDF5 file with the `/particles`
-//! datasets of an output). Every rank builds the same global list (ids 0, 1, 2, ... in a fixed
+//! datasets of an output; the file is read by the caller, the scene set-up). Every rank builds the same global list (ids 0, 1, 2, ... in a fixed
 //! order); random draws for particle `id` come from its own ChaCha stream (seed, stream = id),
 //! so the set does not depend on the number of ranks.
 
@@ -28,7 +28,15 @@ fn vec3(v: &Option<Vec<f64>>, default: [f64; 3], key: &str, nd: usize) -> Result
 }
 
 /// The global initial particle list of `cfg` in `dom`.
-pub fn initial_particles(cfg: &InitCfg, dom: &Domain, base: &Path) -> Result<Vec<Particle>, RunError> {
+///
+/// For `kind = "file"` the particles are read by `read_file` (given the path, relative
+/// paths taken from `base`, and the number of dimensions); this module reads no files itself.
+pub fn initial_particles(
+    cfg: &InitCfg,
+    dom: &Domain,
+    base: &Path,
+    read_file: impl FnOnce(&Path, usize) -> Result<Vec<Particle>, RunError>,
+) -> Result<Vec<Particle>, RunError> {
     let nd = dom.ndim;
     let lo = vec3(&cfg.region_lo, dom.lo, "region_lo", nd)?;
     let hi = vec3(&cfg.region_hi, dom.hi, "region_hi", nd)?;
@@ -155,101 +163,6 @@ pub fn initial_particles(cfg: &InitCfg, dom: &Domain, base: &Path) -> Result<Vec
                     }
                 }
             }
-        }
-    }
-    Ok(out)
-}
-
-fn read_file(path: &Path, nd: usize) -> Result<Vec<Particle>, RunError> {
-    let name = path.display();
-    let is_h5 = path.extension().is_some_and(|e| e == "h5" || e == "hdf5");
-    let mut out = Vec::new();
-    if is_h5 {
-        let f = hdf5::File::open(path).map_err(|e| RunError::Input(format!("particles.init.file '{name}': {e}")))?;
-        let col = |n: &str| -> Result<Vec<f64>, RunError> {
-            f.dataset(&format!("particles/{n}"))
-                .and_then(|d| d.read_raw::<f64>())
-                .map_err(|e| RunError::Input(format!("particles.init.file '{name}': /particles/{n}: {e}")))
-        };
-        let (x, y, z, vx, vy, vz, m) = (
-            col("x")?,
-            col("y")?,
-            col("z")?,
-            col("vx")?,
-            col("vy")?,
-            col("vz")?,
-            col("mass")?,
-        );
-        let n = x.len();
-        if [&y, &z, &vx, &vy, &vz, &m].iter().any(|c| c.len() != n) {
-            return input_err(format!(
-                "particles.init.file '{name}': /particles datasets differ in length"
-            ));
-        }
-        // Aggregates of an earlier run keep their monomer counts and radii of gyration.
-        let mono = f.dataset("particles/monomers").and_then(|d| d.read_raw::<u64>()).ok();
-        let rg = f
-            .dataset("particles/gyration_radius")
-            .and_then(|d| d.read_raw::<f64>())
-            .ok();
-        if mono.as_ref().is_some_and(|c| c.len() != n) || rg.as_ref().is_some_and(|c| c.len() != n) {
-            return input_err(format!(
-                "particles.init.file '{name}': /particles datasets differ in length"
-            ));
-        }
-        for i in 0..n {
-            out.push(Particle {
-                id: i as u64,
-                mass: m[i],
-                x: [x[i], y[i], z[i]],
-                v: [vx[i], vy[i], vz[i]],
-                monomers: mono.as_ref().map_or(1, |c| c[i]),
-                rg: rg.as_ref().map_or(0.0, |c| c[i]),
-            });
-        }
-    } else {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RunError::Input(format!("particles.init.file '{name}': cannot read: {e}")))?;
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
-        let header: Vec<String> = match lines.next() {
-            Some(h) => h.split(',').map(|s| s.trim().to_string()).collect(),
-            None => return input_err(format!("particles.init.file '{name}': empty file")),
-        };
-        let col = |k: &str| header.iter().position(|h| h == k);
-        let Some(im) = col("mass") else {
-            return input_err(format!(
-                "particles.init.file '{name}': the header needs a 'mass' column (x,y,z,vx,vy,vz,mass)"
-            ));
-        };
-        let ix = ["x", "y", "z"].map(col);
-        let iv = ["vx", "vy", "vz"].map(col);
-        for d in 0..nd {
-            if ix[d].is_none() {
-                return input_err(format!(
-                    "particles.init.file '{name}': the header needs a column for the position along dimension {d}"
-                ));
-            }
-        }
-        for (ln, line) in lines.enumerate() {
-            let vals: Result<Vec<f64>, _> = line.split(',').map(|s| s.trim().parse::<f64>()).collect();
-            let vals =
-                vals.map_err(|e| RunError::Input(format!("particles.init.file '{name}': data line {}: {e}", ln + 1)))?;
-            let get = |i: Option<usize>| i.and_then(|i| vals.get(i).copied()).unwrap_or(0.0);
-            let p = Particle {
-                id: out.len() as u64,
-                mass: get(Some(im)),
-                x: ix.map(get),
-                v: iv.map(get),
-                monomers: 1,
-                rg: 0.0,
-            };
-            if !(p.mass > 0.0 && p.mass.is_finite() && p.x.iter().chain(&p.v).all(|a| a.is_finite())) {
-                return input_err(format!(
-                    "particles.init.file '{name}': data line {}: non-finite value or mass <= 0",
-                    ln + 1
-                ));
-            }
-            out.push(p);
         }
     }
     Ok(out)

@@ -3,7 +3,9 @@
 //!
 //! Particles live on the same blocks as the grid. Each block keeps the particles whose
 //! position lies inside it; after a drift, those that left are handed to the block that now
-//! owns them ([`crate::exchange::particles`]).
+//! owns them (by the exchange layer, which sits above the particles and moves them between
+//! blocks and ranks). A kernel layer: no MPI and no files (an initial set from a file is read
+//! by the scene set-up); it imports the configuration, the mesh and the fluids.
 
 pub mod backreaction;
 pub mod drag;

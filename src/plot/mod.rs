@@ -4,6 +4,9 @@
 //! Text is drawn with plotters' `ab_glyph` renderer from a TrueType file loaded at run time
 //! ([`font::load_font`]), so building needs no system font libraries (no fontconfig or
 //! freetype); at run time a font file must exist (DejaVu Sans on Debian: `fonts-dejavu-core`).
+//!
+//! Owns the figures (reading outputs, drawing PNGs); it runs after a run, alone, and is
+//! never called by a run.
 
 pub mod data;
 pub mod figures;

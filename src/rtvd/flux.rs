@@ -52,8 +52,9 @@ pub struct Dust;
 
 /// Ideal gas in a magnetic field (ideal MHD): the fluxes hold the total pressure
 /// p + B^2/2 and the magnetic stress and Poynting terms; the field itself is advanced by
-/// constrained transport ([`crate::mhd::ct`]) and is read here cell-centred. The freezing
-/// speed bounds the fast magnetosonic speed: sqrt((gamma p + B^2)/rho) in place of c_s.
+/// constrained transport (in the `mhd` module, above this kernel) and is read here
+/// cell-centred. The freezing speed bounds the fast magnetosonic speed:
+/// sqrt((gamma p + B^2)/rho) in place of c_s.
 #[derive(Debug, Clone, Copy)]
 pub struct Ionized {
     /// Adiabatic index.

@@ -24,7 +24,11 @@
 //! line of unit stride (the stencil is 3 cells wide and blocks have 4 ghost cells, so
 //! interior cells never see the next row); y and z sweeps pass tiles of the interior x
 //! cells of a plane or row as lanes. The sweeps size the sets so that the scratch arrays
-//! stay in the core's L2 cache ([`crate::sweep`]).
+//! stay in the core's L2 cache (the `sweep` module, which calls this kernel).
+//!
+//! Owns the one-dimensional RTVD step, its limiters, freezing speeds, positivity guard and
+//! scratch. A kernel: slices in, slices out; no MPI, no files, no blocks; it imports only the
+//! configuration (the limiter and fluid vocabulary).
 
 mod flux;
 mod kernel;

@@ -6,6 +6,7 @@
 //! No MPI and no files written here: the ranks each resolve the same scene.
 
 pub mod memory;
+mod particle_file;
 #[cfg(test)]
 mod tests;
 
@@ -62,7 +63,7 @@ impl Setup {
                     }
                 }
             }
-            particles = crate::particles::init::initial_particles(&pc.init, &dom, base_dir)?;
+            particles = crate::particles::init::initial_particles(&pc.init, &dom, base_dir, particle_file::read)?;
             problem.init_particles(&dom, &mut particles)?;
         }
         Ok(Setup {
