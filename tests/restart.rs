@@ -437,12 +437,15 @@ fn signals_wall_limit_and_stop_file_end_with_a_checkpoint() {
 #[test]
 fn a_step_that_breaks_the_cfl_limit_is_redone() {
     // Sod's first step starts from rest (the CFL step counts only the sound speed) and
-    // reaches a Courant number near 1.19: it is redone with a smaller dt.
+    // reaches a Courant number near 1.19: it is redone with a smaller dt. That is the time
+    // step control at work, reported as information (not as a warning) when not quiet.
     let d = tmp();
-    let o = run_ok(1, &problem("sod"), &[], d.path());
+    let o = mpirun(1).arg(problem("sod")).arg("-o").arg(d.path()).output().unwrap();
+    assert!(o.status.success(), "{o:?}");
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("step 1 reached Courant number"), "{err}");
     assert!(err.contains("step redone with dt"), "{err}");
+    assert!(!err.contains("WARN"), "the Courant redo is not a warning: {err}");
     let s = summary(d.path());
     assert_eq!(s["retries"], 1, "{s}");
     // The redo can be turned off: then the step stands.

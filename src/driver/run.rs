@@ -165,7 +165,17 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
                     pending_output = false;
                     sim.run.retries += 1;
                     if rank == 0 {
-                        log::warn!(
+                        // A step that went past cfl_max is the time-step control doing its
+                        // work (the first step of a state at rest estimates dt from the sound
+                        // speed alone): information. A step redone for an unphysical state
+                        // is a warning.
+                        let level = if a.fail.is_some() {
+                            log::Level::Warn
+                        } else {
+                            log::Level::Info
+                        };
+                        log::log!(
+                            level,
                             "{msg}; step redone with dt = {dt_new:.4e} (retry {tries} of time.max_retries = {max_retries})"
                         );
                     }
