@@ -453,6 +453,7 @@ impl<'c> Sim<'c> {
             .map(|(k, &time)| xdmf::Entry {
                 file: output::output_name(&self.base, k as u64),
                 time,
+                particles: None,
             })
             .collect();
         Ok(())

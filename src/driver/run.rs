@@ -346,7 +346,9 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
 }
 
 impl Sim<'_> {
-    pub(super) fn write_output(&mut self, path: &Path) -> Result<(), RunError> {
+    /// Writes an output of the current state to `path`; returns its particle count (None:
+    /// the scene has no particles).
+    pub(super) fn write_output(&mut self, path: &Path) -> Result<Option<u64>, RunError> {
         let meta = OutputMeta {
             time: self.t,
             step: self.step,
@@ -377,10 +379,11 @@ impl Sim<'_> {
         let n = self.outputs.len() as u64;
         let name = output::output_name(&self.base, n);
         let path = self.out_dir.join(&name);
-        self.write_output(&path)?;
+        let particles = self.write_output(&path)?;
         self.outputs.push(xdmf::Entry {
             file: name,
             time: self.t,
+            particles,
         });
         let idx = self.out_dir.join(format!("{}.xdmf", self.base));
         let res = if self.rank == 0 {

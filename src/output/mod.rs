@@ -113,7 +113,9 @@ pub fn temp_path(final_path: &Path) -> PathBuf {
 
 /// Writes one GDF file of the state of `blocks` (this rank's) to `path`, collectively.
 /// `bufs` holds the fields of the blocks as they are written, kept by the caller from one
-/// output to the next (no allocation, no first touch of new memory per output).
+/// output to the next (no allocation, no first touch of new memory per output). Returns
+/// the total number of particles written under `/particles` (None: no `/particles` group,
+/// as when `particles` is None), the same on every rank.
 #[allow(clippy::too_many_arguments)]
 pub fn write_gdf(
     comm: &SimpleCommunicator,
@@ -124,10 +126,14 @@ pub fn write_gdf(
     particles: Option<&[Particles]>,
     meta: &OutputMeta,
     bufs: &mut Vec<Vec<f64>>,
-) -> Result<(), RunError> {
+) -> Result<Option<u64>, RunError> {
+    let mut count = None;
     write_atomic(comm, path, |tmp| {
-        write_gdf_inner(comm, tmp, dom, fluids, blocks, particles, meta, bufs)
-    })
+        let n = write_gdf_inner(comm, tmp, dom, fluids, blocks, particles, meta, bufs)?;
+        count = particles.map(|_| n);
+        Ok(())
+    })?;
+    Ok(count)
 }
 
 /// Runs the collective `write` into the temporary name of `path` and, when it succeeded on
@@ -338,7 +344,8 @@ pub fn rank0_result(comm: &SimpleCommunicator, res: Result<(), String>) -> Resul
 }
 
 /// Writes the particles of `ps` (this rank's blocks) as the 1-D datasets of `group`, each
-/// rank at the offset given by an exclusive scan of the counts.
+/// rank at the offset given by an exclusive scan of the counts: the positions `x`, `y`, `z`
+/// and the datasets of [`xdmf::PARTICLE_ATTRIBUTES`] (the XDMF index lists them).
 pub(crate) fn write_particles(f: &ParFile, g: &hdf5::Group, ps: &[Particles]) -> hdf5::Result<()> {
     let cat_u = |get: &dyn Fn(&Particles) -> &Vec<u64>| -> Vec<u64> {
         ps.iter().flat_map(|p| get(p).iter().copied()).collect()
@@ -359,6 +366,8 @@ pub(crate) fn write_particles(f: &ParFile, g: &hdf5::Group, ps: &[Particles]) ->
     Ok(())
 }
 
+/// The body of [`write_gdf`] (into the temporary file `path`); returns the total number of
+/// particles (0 without particles).
 fn write_gdf_inner(
     comm: &SimpleCommunicator,
     path: &Path,
@@ -368,7 +377,7 @@ fn write_gdf_inner(
     particles: Option<&[Particles]>,
     meta: &OutputMeta,
     bufs: &mut Vec<Vec<f64>>,
-) -> Result<(), RunError> {
+) -> Result<u64, RunError> {
     let ctx = |e: hdf5::Error| RunError::Other(format!("writing '{}': {e}", path.display()));
     let f = ParFile::create(comm, path).map_err(ctx)?;
     let root = f.file().as_group().map_err(ctx)?;
@@ -459,7 +468,7 @@ fn write_gdf_inner(
     drop(data);
     drop(root);
     f.close().map_err(ctx)?;
-    Ok(())
+    Ok(np_total)
 }
 
 /// The interior values of one output field of block `b`, x fastest.
