@@ -10,6 +10,9 @@
 //!   `[output]`, `[scheme]` and `domain.blocks`), compared on restart;
 //! - `/output_times`: the simulated times of the outputs written so far (for the XDMF index
 //!   and the numbering of the next ones);
+//! - `/output_particles`: the particle count of each of those outputs (i64, -1: no particles),
+//!   for the XDMF index (a checkpoint without it gives an index without the particles of
+//!   the outputs before the restart);
 //! - `/state/var_NN`: every state variable of the scheme (conserved fluid variables, then the
 //!   face-centred magnetic field) over the whole domain, shape (nz, ny, nx), each rank writing
 //!   its blocks' interiors — so the file does not depend on the decomposition;
@@ -204,6 +207,13 @@ impl<'c> Sim<'c> {
             let times: Vec<f64> = self.outputs.iter().map(|e| e.time).collect();
             f.write_small(&root, "output_times", &[times.len()], &times)
                 .map_err(ctx)?;
+            let counts: Vec<i64> = self
+                .outputs
+                .iter()
+                .map(|e| e.particles.map_or(-1, |n| n as i64))
+                .collect();
+            f.write_small(&root, "output_particles", &[counts.len()], &counts)
+                .map_err(ctx)?;
             let dom = &self.setup.dom;
             let shape = [dom.n[2], dom.n[1], dom.n[0]];
             let state = f.file().create_group("state").map_err(ctx)?;
@@ -331,6 +341,18 @@ impl<'c> Sim<'c> {
             .dataset("output_times")
             .and_then(|d| d.read_raw::<f64>())
             .map_err(|e| broken("output_times", e))?;
+        let counts = if file.link_exists("output_particles") {
+            file.dataset("output_particles")
+                .and_then(|d| d.read_raw::<i64>())
+                .map_err(|e| broken("output_particles", e))?
+        } else {
+            vec![-1; times.len()]
+        };
+        if counts.len() != times.len() {
+            return Err(bad(
+                "damaged checkpoint: output_particles and output_times differ in length".into(),
+            ));
+        }
         if counters.len() != 8
             || total0.len() != 5
             || floors.len() != 2 * nf
@@ -449,11 +471,12 @@ impl<'c> Sim<'c> {
         self.vmax.copy_from_slice(&vmax);
         self.outputs = times
             .iter()
+            .zip(&counts)
             .enumerate()
-            .map(|(k, &time)| xdmf::Entry {
+            .map(|(k, (&time, &n))| xdmf::Entry {
                 file: output::output_name(&self.base, k as u64),
                 time,
-                particles: None,
+                particles: u64::try_from(n).ok(),
             })
             .collect();
         Ok(())
