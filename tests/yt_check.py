@@ -14,7 +14,8 @@ parameters; its fields, located by yt's own cell coordinates, are compared with 
 initial condition (this catches a layout error that yt and h5py would share).
 
 --xdmf INDEX: the XDMF index parses as XML and lists every FILE (in order, once each), with
-its current_time, its fields and the right dataset dimensions.
+its current_time, its fields and the right dataset dimensions (the particles in the index
+are checked by tests/xdmf_check.py).
 
 Exit status 0 when all checks pass, 1 on any mismatch (each printed), 3 when yt or h5py is
 missing.
@@ -205,8 +206,13 @@ def check_xdmf(index, files):
             want = {n: dsets[n].shape for n in dsets}
         tv = gr.find("Time")
         check(tv is not None and float(tv.get("Value")) == t, f"{index}: time of {gr.get('Name')} is not {t}")
+        # An output with particles is a spatial collection of the mesh and the particles
+        # (tests/xdmf_check.py reads those through VTK).
+        mesh = gr.find("Grid[@Name='mesh']") if gr.get("GridType") == "Collection" else gr
+        if not check(mesh is not None, f"{index}: {gr.get('Name')} is a collection without a mesh"):
+            continue
         attrs = {}
-        for a in gr.findall("Attribute"):
+        for a in mesh.findall("Attribute"):
             item = a.find("DataItem")
             file_part, _, dset = item.text.strip().partition(":")
             check(os.path.exists(os.path.join(base, file_part)), f"{index}: {a.get('Name')} refers to missing file {file_part}")

@@ -216,3 +216,81 @@ fn checker_catches_a_misplaced_field() {
     assert_eq!(o.status.code(), Some(1), "the mirrored file passed the checker\n{err}");
     assert!(err.contains("dust_density is not 1 inside the fronts"), "{err}");
 }
+
+/// The example of docs/output.md that loads the particles into yt.
+fn yt_particles_example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/examples/yt_particles.py")
+}
+
+/// Runs the example on `file`; returns what it prints.
+fn run_yt_particles(file: &Path) -> String {
+    require_yt();
+    let o = Command::new("python3")
+        .arg(yt_particles_example())
+        .arg(file)
+        .output()
+        .expect("cannot start python3");
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "docs/examples/yt_particles.py failed ({:?}) on {}:\n{out}\n{}",
+        o.status,
+        file.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+#[test]
+fn particles_into_yt_with_the_example() {
+    // yt's GDF reader has no particles; the example hands /particles to yt.load_particles.
+    let d = tmp();
+    let out = d.path().join("out");
+    run_ok(
+        2,
+        &problem("dust_in_gas"),
+        &[
+            "domain.n=[32,32]",
+            "particles.init.count=200",
+            "time.t_end=0.2",
+            "output.dt=0.1",
+        ],
+        &out,
+    );
+    let files = outputs(&out, "dust_in_gas");
+    assert_eq!(files.len(), 3, "{files:?}");
+    // The fields through yt, and the mesh part of the index (a spatial collection of mesh
+    // and particles per output).
+    yt_check(&out, "dust_in_gas", &files, None);
+    for f in [&files[0], &files[2]] {
+        let h = hdf5::File::open(f).unwrap();
+        let mass: Vec<f64> = h.dataset("particles/mass").unwrap().read_raw().unwrap();
+        let total: f64 = mass.iter().sum();
+        let printed = run_yt_particles(f);
+        let value = |key: &str| -> f64 {
+            let line = printed.lines().find_map(|l| l.strip_prefix(key));
+            line.unwrap_or_else(|| panic!("no '{key}' in\n{printed}"))
+                .trim()
+                .parse()
+                .unwrap()
+        };
+        assert_eq!(value("particles:") as usize, mass.len(), "{printed}");
+        let m = value("total mass:");
+        assert!(
+            (m - total).abs() <= 1e-12 * total,
+            "yt's total mass {m}, h5py's {total}"
+        );
+    }
+    // The particles stuck together, so the count changed and the mass did not.
+    let n0 = hdf5::File::open(&files[0])
+        .unwrap()
+        .dataset("particles/x")
+        .unwrap()
+        .size();
+    let n2 = hdf5::File::open(&files[2])
+        .unwrap()
+        .dataset("particles/x")
+        .unwrap()
+        .size();
+    assert!(n0 == 200 && n2 < n0, "{n0} -> {n2}");
+}
