@@ -16,6 +16,7 @@ mod dust_in_gas;
 mod dust_sine;
 mod dustybox;
 mod field_loop;
+mod gaussian_pulse;
 mod mhd_blast;
 mod mhd_tube;
 mod mhd_wave;
@@ -58,6 +59,7 @@ pub const NAMES: &[&str] = &[
     "woodward_colella",
     "noh",
     "shu_osher",
+    "gaussian_pulse",
 ];
 
 /// Builds the problem the scene names, with its parameters checked.
@@ -78,6 +80,7 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "woodward_colella" => Box::new(woodward_colella::WoodwardColella::new(p, fluids, dom)?),
         "noh" => Box::new(noh::Noh::new(p, fluids, dom)?),
         "shu_osher" => Box::new(shu_osher::ShuOsher::new(p, fluids, dom)?),
+        "gaussian_pulse" => Box::new(gaussian_pulse::GaussianPulse::new(p, fluids, dom)?),
         "field_loop" => Box::new(field_loop::FieldLoop::new(p, fluids, dom)?),
         "brio_wu" | "rj2a" => Box::new(mhd_tube::MhdTube::new(&cfg.problem.name, p, fluids, dom)?),
         other => {
