@@ -220,7 +220,7 @@ fn linear_waves_converge_second_order() {
     linear_waves_converge("rtvd");
 }
 
-/// The same with the HLLD sweeps. Measured orders (32->64->128->256): see the README.
+/// The same with the HLLD sweeps. Measured orders (32->64->128->256): see docs/validation.md.
 #[test]
 fn linear_waves_converge_second_order_with_hlld() {
     linear_waves_converge("hlld");
