@@ -274,8 +274,8 @@ fn mhd_blast_low_beta() {
 /// Dust particles in a magnetized gas: the Orszag–Tang vortex at 64^2 with 4000 particles
 /// under Epstein drag with back-reaction (the drag's sound speed the thermal one, the field's
 /// energy excluded): the same fields and particles to the last bit on 1, 2 and 4 ranks and
-/// four block layouts (1x1, 2x1, 2x2, 4x4), div B at round-off, no particle lost, and the momentum of gas and
-/// particles together conserved (the vortex's is zero).
+/// four block layouts (1x1, 2x1, 2x2, 4x4), div B at round-off, no particle lost, and the
+/// momentum of gas and particles together conserved (the vortex's is zero).
 #[test]
 fn particles_in_a_magnetized_gas() {
     use common::particles::{assert_parts_bitwise, read_parts, write_file};
