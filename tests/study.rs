@@ -18,6 +18,11 @@ fn study() -> Command {
     c
 }
 
+/// The side-by-side Athena++ ladder of Sod shipped with the docs.
+fn peer() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/peers/athena_sod.csv")
+}
+
 #[test]
 fn short_ladder_table_and_figures() {
     let d = tmp();
@@ -33,6 +38,8 @@ fn short_ladder_table_and_figures() {
             "--out",
         ])
         .arg(&out)
+        .arg("--peer")
+        .arg(peer())
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -66,12 +73,17 @@ fn short_ladder_table_and_figures() {
     let r = get("mhd_fast_wave", "vanleer", "0.8", "64") / get("mhd_fast_wave", "vanleer", "0.8", "128");
     assert!(r > 3.4 && r < 4.6, "fast wave ratio {r}");
     let summary = std::fs::read_to_string(out.join("speed_error.txt")).unwrap();
-    assert!(summary.contains("sod against Athena++"), "{summary}");
+    // The peer's errors (Athena++ on this Sod, N = 128 .. 2048): this code's time to reach the
+    // first of them from the ladder (the others lie below its N = 128 error).
+    assert!(summary.contains("sod against Athena++ ed4d1e3"), "{summary}");
+    assert!(summary.contains("N  128: L1 3.46e-3"), "{summary}");
     // The figures.
     let prefix = out.join("speed_");
     let o = Command::new(env!("CARGO_BIN_EXE_piernik-plot"))
         .arg("speed")
         .arg(out.join("speed_error.csv"))
+        .arg("--peer")
+        .arg(peer())
         .arg("-o")
         .arg(&prefix)
         .output()

@@ -125,6 +125,10 @@ enum Cmd {
         /// TrueType font for the text.
         #[arg(long, value_name = "TTF")]
         font: Option<PathBuf>,
+        /// Another code's ladder on the sod case, drawn with it (a table of
+        /// `ci/peer-athena-sod`, e.g. docs/peers/athena_sod.csv).
+        #[arg(long, value_name = "CSV")]
+        peer: Option<PathBuf>,
     },
 }
 
@@ -224,8 +228,10 @@ fn run(cmd: Cmd) -> Result<(), PlotError> {
             output,
             size,
             font: font_path,
+            peer,
         } => {
             let rows = figures::read_speed_csv(&table)?;
+            let peer = peer.map(|p| figures::read_peer_csv(&p)).transpose()?;
             let mut cases: Vec<String> = vec![];
             for r in &rows {
                 if !cases.contains(&r.case) {
@@ -235,7 +241,7 @@ fn run(cmd: Cmd) -> Result<(), PlotError> {
             font::load_font(font_path.as_deref())?;
             for case in &cases {
                 let path = PathBuf::from(format!("{}{case}.png", output.display()));
-                figures::speed(&rows, case, &path, size)?;
+                figures::speed(&rows, case, peer.as_ref().filter(|_| case == "sod"), &path, size)?;
                 wrote(&path);
             }
         }

@@ -3,8 +3,9 @@
 //! and its main-loop time, and writes the table as CSV (`piernik-plot speed` draws it).
 //!
 //! Cases (1D, the shipped problem files with the keys below overridden):
-//! - `sod`: Sod's tube, gamma 1.4, on [-0.5, 0.5] to t = 0.25 (the set-up of the Athena++
-//!   reference figures); L1 of the density against the exact cell averages.
+//! - `sod`: Sod's tube, gamma 1.4, on [-0.5, 0.5] to t = 0.25 (the set-up of Athena++'s
+//!   `athinput.sod`, see `ci/peer-athena-sod`); L1 of the density against the exact cell
+//!   averages.
 //! - `dust_sine_smooth`: pressureless dust, v = sin(2 pi x), at t = 0.8 t_s (before the
 //!   shock, t_s = 1/(2 pi)); L1 of the density against the exact cell averages.
 //! - `dust_sine_shock`: the same at t = 3 t_s (after the shock); L1 of the velocity against
@@ -16,7 +17,10 @@
 //!   state.
 //!
 //! The time is the main loop without outputs (`wall_s - io_s` of summary.json), so that it
-//! compares with other codes' main-loop times.
+//! compares with other codes' main-loop times. With `--peer TABLE` (another code's sod
+//! ladder, from `ci/peer-athena-sod`) the summary also gives the time this code needs to
+//! reach each of the peer's errors; that ratio is a side-by-side figure only when the table
+//! and this run were measured on the same machine in one session.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -24,7 +28,7 @@ use std::process::{Command, Stdio};
 use clap::Parser;
 use piernik_mpi::exact::{burgers_sine_cell_average, dust_sine_cell_average, riemann_cell_average_exact, RiemannState};
 use piernik_mpi::plot::data::Output;
-use piernik_mpi::plot::figures::ATHENA_SOD;
+use piernik_mpi::plot::figures::{read_peer_csv, read_speed_csv, Peer};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Speed against error of the solver's test problems (CSV)")]
@@ -51,6 +55,13 @@ struct Cli {
     /// The piernik-mpi binary (default: next to this one).
     #[arg(long)]
     bin: Option<PathBuf>,
+    /// Another code's sod ladder (`n,main_loop_s,wall_s,l1`, from `ci/peer-athena-sod`) to
+    /// compare the sod case with.
+    #[arg(long, value_name = "CSV")]
+    peer: Option<PathBuf>,
+    /// Summarise this existing table (a speed_error.csv) instead of running.
+    #[arg(long, value_name = "CSV")]
+    from: Option<PathBuf>,
 }
 
 const LIMITERS: [&str; 4] = ["vanleer", "minmod", "moncen", "superbee"];
@@ -243,9 +254,9 @@ fn time_to_reach(ladder: &[&Row], target: f64) -> Option<f64> {
 }
 
 /// Per case: the settings on the front of error against cost (no faster run has a smaller
-/// error), the cheapest setting for errors a decade apart, and for Sod the time to reach
-/// each Athena++ error against Athena++'s.
-fn summary(rows: &[Row], cases: &[String]) -> String {
+/// error), the cheapest setting for errors a decade apart, and for Sod with a `peer` the time
+/// to reach each of the peer's errors against the peer's.
+fn summary(rows: &[Row], cases: &[String], peer: Option<&Peer>) -> String {
     let mut s = String::new();
     for case in cases {
         let mine: Vec<&Row> = rows.iter().filter(|r| &r.case == case).collect();
@@ -294,9 +305,12 @@ fn summary(rows: &[Row], cases: &[String]) -> String {
             }
             target /= 10.0;
         }
-        if case == "sod" {
-            s += "sod against Athena++ (VL2, PLM, HLLC, CFL 0.8): time to reach its error\n";
-            for (n, ta, ea) in ATHENA_SOD {
+        if let Some(peer) = peer.filter(|_| case == "sod") {
+            s += &format!(
+                "sod against {}: this code's main-loop time to reach its error\n",
+                peer.label
+            );
+            for &(n, ta, ea) in &peer.points {
                 let mut opts: Vec<(f64, &str, f64)> = vec![];
                 for lim in LIMITERS {
                     for cfl in CFLS {
@@ -309,9 +323,9 @@ fn summary(rows: &[Row], cases: &[String]) -> String {
                 match opts.first() {
                     Some(&(t, lim, cfl)) => {
                         s += &format!(
-                        "  N {n:>4}: L1 {ea:.2e} in {ta:.2e} s; here {lim} CFL {cfl} in {t:.2e} s ({:.1}x faster)\n",
-                        ta / t
-                    )
+                            "  N {n:>4}: L1 {ea:.2e} in {ta:.2e} s; here {lim} CFL {cfl} in {t:.2e} s ({:.2}x the peer's time)\n",
+                            t / ta
+                        )
                     }
                     None => s += &format!("  N {n:>4}: L1 {ea:.2e} in {ta:.2e} s; not reached here\n"),
                 }
@@ -323,6 +337,37 @@ fn summary(rows: &[Row], cases: &[String]) -> String {
 
 fn main() {
     let cli = Cli::parse();
+    let fail = |msg: String| -> ! {
+        eprintln!("error: {msg}");
+        std::process::exit(2)
+    };
+    let peer = cli
+        .peer
+        .as_ref()
+        .map(|p| read_peer_csv(p).unwrap_or_else(|e| fail(format!("--peer: {e}"))));
+    if let Some(table) = &cli.from {
+        let mut rows = vec![];
+        let mut cases: Vec<String> = vec![];
+        for r in read_speed_csv(table).unwrap_or_else(|e| fail(format!("--from: {e}"))) {
+            let Some(limiter) = LIMITERS.into_iter().find(|l| *l == r.limiter) else {
+                fail(format!("--from: limiter '{}' is not one of {LIMITERS:?}", r.limiter))
+            };
+            if !cases.contains(&r.case) {
+                cases.push(r.case.clone());
+            }
+            rows.push(Row {
+                case: r.case,
+                limiter,
+                cfl: r.cfl,
+                n: r.n,
+                steps: 0,
+                time_s: r.time_s,
+                l1: r.l1,
+            });
+        }
+        print!("{}", summary(&rows, &cases, peer.as_ref()));
+        return;
+    }
     let bin = cli
         .bin
         .clone()
@@ -374,7 +419,7 @@ fn main() {
             r.case, r.limiter, r.cfl, r.n, r.steps, r.time_s, r.l1
         );
     }
-    let report = summary(&rows, &cases);
+    let report = summary(&rows, &cases, peer.as_ref());
     print!("{report}");
     let _ = std::fs::write(cli.out.join("speed_error.txt"), &report);
     let path = cli.out.join("speed_error.csv");

@@ -29,7 +29,7 @@ mod tests;
 pub use lines::{profiles, velocity};
 pub use map_2d::map;
 pub use particle_plots::{aggregates, dot_radius, particles, AggregateFile};
-pub use speed::{read_speed_csv, speed, SpeedRow, ATHENA_SOD};
+pub use speed::{read_peer_csv, read_speed_csv, speed, Peer, SpeedRow};
 
 /// The font family registered by [`super::font::load_font`].
 const FONT: &str = "sans-serif";

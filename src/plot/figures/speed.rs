@@ -44,19 +44,68 @@ pub fn read_speed_csv(path: &Path) -> Result<Vec<SpeedRow>, PlotError> {
     Ok(rows)
 }
 
-/// Athena++ (VL2, PLM, HLLC, CFL 0.8) on Sod (gamma 1.4, t = 0.25, [-0.5, 0.5]), measured on a
-/// machine of this kind: (N, main-loop seconds, L1 of the density).
-pub const ATHENA_SOD: [(usize, f64, f64); 4] = [
-    (128, 3.1e-3, 3.46e-3),
-    (256, 10.2e-3, 1.83e-3),
-    (512, 31.9e-3, 1.05e-3),
-    (1024, 132e-3, 5.51e-4),
-];
+/// Another code's ladder on the same case, measured side by side with this code's (a table
+/// such as `docs/peers/athena_sod.csv`, written by `ci/peer-athena-sod`).
+#[derive(Debug, Clone)]
+pub struct Peer {
+    /// What the points are (the table's `# label:` line, or else its file name).
+    pub label: String,
+    /// (N, main-loop seconds, L1 error) per resolution.
+    pub points: Vec<(usize, f64, f64)>,
+}
+
+/// Reads a peer table: `#` comment lines (one of them may be `# label: TEXT`), then the header
+/// `n,main_loop_s,wall_s,l1` and one row per resolution.
+pub fn read_peer_csv(path: &Path) -> Result<Peer, PlotError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| PlotError::Input(format!("cannot read '{}': {e}", path.display())))?;
+    let mut label = path
+        .file_stem()
+        .map_or(String::new(), |s| s.to_string_lossy().to_string());
+    let mut points = vec![];
+    let mut header = false;
+    for (k, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = || PlotError::Input(format!("'{}' line {}: cannot read '{line}'", path.display(), k + 1));
+        if let Some(c) = line.strip_prefix('#') {
+            if let Some(l) = c.trim().strip_prefix("label:") {
+                label = l.trim().to_string();
+            }
+        } else if !header {
+            if line.trim() != "n,main_loop_s,wall_s,l1" {
+                return Err(PlotError::Input(format!(
+                    "'{}': not a peer table (header '{line}', expected 'n,main_loop_s,wall_s,l1')",
+                    path.display()
+                )));
+            }
+            header = true;
+        } else {
+            let f: Vec<&str> = line.split(',').collect();
+            if f.len() != 4 {
+                return Err(bad());
+            }
+            points.push((
+                f[0].parse().map_err(|_| bad())?,
+                f[1].parse().map_err(|_| bad())?,
+                f[3].parse().map_err(|_| bad())?,
+            ));
+        }
+    }
+    if points.is_empty() {
+        return Err(PlotError::Input(format!("'{}': no rows", path.display())));
+    }
+    Ok(Peer { label, points })
+}
 
 /// Error against main-loop time, log-log, of the rows of one `case`: one line per limiter
-/// and CFL number through the resolutions (labelled by N at the ends), and for Sod the
-/// Athena++ reference points.
-pub fn speed(rows: &[SpeedRow], case: &str, out: &Path, size: (u32, u32)) -> Result<(), PlotError> {
+/// and CFL number through the resolutions (labelled by N at the ends), and the points of a
+/// `peer` measured on the same case, if given.
+pub fn speed(
+    rows: &[SpeedRow],
+    case: &str,
+    peer: Option<&Peer>,
+    out: &Path,
+    size: (u32, u32),
+) -> Result<(), PlotError> {
     let mine: Vec<&SpeedRow> = rows
         .iter()
         .filter(|r| r.case == case && r.l1 > 0.0 && r.time_s > 0.0)
@@ -70,7 +119,7 @@ pub fn speed(rows: &[SpeedRow], case: &str, out: &Path, size: (u32, u32)) -> Res
             keys.push((r.limiter.clone(), r.cfl));
         }
     }
-    let nk = keys.len() + usize::from(case == "sod");
+    let nk = keys.len() + usize::from(peer.is_some());
     let mut series = vec![];
     for (i, (lim, cfl)) in keys.iter().enumerate() {
         let mut pts: Vec<(usize, f64, f64)> = mine
@@ -88,13 +137,14 @@ pub fn speed(rows: &[SpeedRow], case: &str, out: &Path, size: (u32, u32)) -> Res
             pts: pts.iter().map(|p| (p.1, p.2)).collect(),
         });
     }
-    if case == "sod" {
+    if let Some(p) = peer {
+        let (n0, n1) = (p.points.iter().map(|q| q.0).min(), p.points.iter().map(|q| q.0).max());
         series.push(Series {
-            label: Some("Athena++ VL2/PLM/HLLC (N 128..1024)".into()),
+            label: Some(format!("{} (N {}..{})", p.label, n0.unwrap_or(0), n1.unwrap_or(0))),
             colour: BLACK,
             mark: Mark::LineDots,
             dot: 5,
-            pts: ATHENA_SOD.iter().map(|p| (p.1, p.2)).collect(),
+            pts: p.points.iter().map(|q| (q.1, q.2)).collect(),
         });
     }
     let c = XyChart {

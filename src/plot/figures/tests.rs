@@ -41,3 +41,24 @@ fn ranges_and_sizes() {
     assert_eq!(snapped_tick(0.0)(&1e-16), "1e-16");
     assert_eq!(snapped_tick(2.0)(&0.5), "0.5");
 }
+
+#[test]
+fn peer_tables_are_read_or_refused() {
+    let d = std::env::temp_dir().join(format!("piernik-peer-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let good = d.join("peer.csv");
+    std::fs::write(
+        &good,
+        "# made by hand\n# label: Code X 1.0\nn,main_loop_s,wall_s,l1\n128,2e-3,5e-3,3.5e-3\n256,7e-3,1e-2,1.8e-3\n",
+    )
+    .unwrap();
+    let p = read_peer_csv(&good).unwrap();
+    assert_eq!(p.label, "Code X 1.0");
+    assert_eq!(p.points, vec![(128, 2e-3, 3.5e-3), (256, 7e-3, 1.8e-3)]);
+    let bad = d.join("bad.csv");
+    std::fs::write(&bad, "n,time,l1\n128,2e-3,3.5e-3\n").unwrap();
+    assert!(read_peer_csv(&bad).is_err());
+    std::fs::write(&bad, "n,main_loop_s,wall_s,l1\n128,x,5e-3,3.5e-3\n").unwrap();
+    assert!(read_peer_csv(&bad).is_err());
+    let _ = std::fs::remove_dir_all(&d);
+}
