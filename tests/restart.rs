@@ -296,7 +296,7 @@ const LONG: &[&str] = &[
 ];
 
 /// Starts the long run on 2 ranks in the background.
-fn start_long(out: &Path, extra: &[&str]) -> std::process::Child {
+fn start_long(out: &Path, extra: &[&str]) -> MpiChild {
     let mut c = mpirun(2);
     c.arg(problem("sedov")).arg("-o").arg(out);
     for s in LONG.iter().chain(extra) {
@@ -307,7 +307,7 @@ fn start_long(out: &Path, extra: &[&str]) -> std::process::Child {
 
 /// The pids of the two rank processes of a run started by [`start_long`]: those with its
 /// output folder on their command line, but not mpirun itself.
-fn rank_pids(out: &Path, child: &std::process::Child) -> Vec<String> {
+fn rank_pids(out: &Path, child: &MpiChild) -> Vec<String> {
     let list = std::process::Command::new("pgrep")
         .arg("-f")
         .arg(out.to_str().unwrap())

@@ -6,8 +6,10 @@ pub mod exact;
 pub mod mhd_exact;
 pub mod particles;
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
+use std::rc::Rc;
 
 /// The problem file of a shipped problem.
 pub fn problem(name: &str) -> PathBuf {
@@ -22,9 +24,92 @@ pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_piernik-mpi")
 }
 
-/// A command that runs the code on `ranks` ranks through mpirun (with a time-out so a
-/// deadlock fails the test instead of hanging it).
-pub fn mpirun(ranks: usize) -> Command {
+/// A fresh session directory for one mpirun, removed when the last of its holders (the
+/// [`Mpirun`] and the [`MpiChild`] it started) is dropped. OpenMPI otherwise puts the
+/// session directories of all jobs of a user into one folder, `/tmp/ompi.<host>.<uid>`,
+/// which a job that ends removes when it is empty: a job starting at that moment finds the
+/// folder gone between its `mkdir` ("File exists") and its `stat`, and `orte_init` fails.
+/// The folder is directly under /tmp, so that the paths of the sockets OpenMPI and PMIx
+/// create in it stay short of the ~100-byte limit of a socket path.
+fn session_dir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("ompi-")
+        .tempdir_in("/tmp")
+        .expect("cannot create a session directory for mpirun under /tmp")
+}
+
+/// An mpirun of the code, with a session directory of its own (see [`session_dir`]): the
+/// runs of the tests, of two suites at once, or of other MPI jobs on the machine do not
+/// share one. Built like a [`Command`]; [`Mpirun::output`] runs it to its end,
+/// [`Mpirun::spawn`] starts it in the background (the [`MpiChild`] keeps the folder).
+pub struct Mpirun {
+    cmd: Command,
+    session: Rc<tempfile::TempDir>,
+}
+
+impl Mpirun {
+    pub fn arg<S: AsRef<OsStr>>(&mut self, a: S) -> &mut Self {
+        self.cmd.arg(a);
+        self
+    }
+    pub fn args<I: IntoIterator<Item = S>, S: AsRef<OsStr>>(&mut self, a: I) -> &mut Self {
+        self.cmd.args(a);
+        self
+    }
+    pub fn env<K: AsRef<OsStr>, V: AsRef<OsStr>>(&mut self, k: K, v: V) -> &mut Self {
+        self.cmd.env(k, v);
+        self
+    }
+    pub fn current_dir<P: AsRef<Path>>(&mut self, dir: P) -> &mut Self {
+        self.cmd.current_dir(dir);
+        self
+    }
+    pub fn stdout<T: Into<Stdio>>(&mut self, s: T) -> &mut Self {
+        self.cmd.stdout(s);
+        self
+    }
+    pub fn stderr<T: Into<Stdio>>(&mut self, s: T) -> &mut Self {
+        self.cmd.stderr(s);
+        self
+    }
+    /// The session directory of this run.
+    pub fn session(&self) -> &Path {
+        self.session.path()
+    }
+    /// Runs mpirun to its end and collects its output.
+    pub fn output(&mut self) -> std::io::Result<Output> {
+        self.cmd.output()
+    }
+    /// Starts mpirun in the background.
+    pub fn spawn(&mut self) -> std::io::Result<MpiChild> {
+        Ok(MpiChild {
+            child: self.cmd.spawn()?,
+            _session: Rc::clone(&self.session),
+        })
+    }
+}
+
+/// An mpirun started by [`Mpirun::spawn`]; holds its session directory until dropped.
+pub struct MpiChild {
+    child: Child,
+    _session: Rc<tempfile::TempDir>,
+}
+
+impl MpiChild {
+    /// The process id of mpirun.
+    pub fn id(&self) -> u32 {
+        self.child.id()
+    }
+    /// Waits for mpirun to end and collects its output.
+    pub fn wait_with_output(self) -> std::io::Result<Output> {
+        self.child.wait_with_output()
+    }
+}
+
+/// An mpirun of the code on `ranks` ranks, in a session directory of its own (with a
+/// time-out so a deadlock fails the test instead of hanging it).
+pub fn mpirun(ranks: usize) -> Mpirun {
+    let session = session_dir();
     let mut c = Command::new("mpirun");
     c.args(["--oversubscribe", "--timeout", "600", "-n", &ranks.to_string()])
         .args(["--mca", "mpi_yield_when_idle", "1"])
@@ -33,9 +118,15 @@ pub fn mpirun(ranks: usize) -> Command {
         .env("OMPI_MCA_pml", "ob1")
         .env("OMPI_MCA_btl", "self,vader")
         .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+        // OpenMPI's session directories (orte_tmpdir_base), and PMIx's files (TMPDIR).
+        .env("OMPI_MCA_orte_tmpdir_base", session.path())
+        .env("TMPDIR", session.path())
         .stdin(Stdio::null())
         .arg(bin());
-    c
+    Mpirun {
+        cmd: c,
+        session: Rc::new(session),
+    }
 }
 
 /// Runs `problem` on `ranks` ranks with `sets` overrides into `out`; returns the process
