@@ -167,6 +167,38 @@ struct Row {
     l1: f64,
 }
 
+/// A session directory of OpenMPI for one mpirun, `/tmp/piernik-study-<pid>-<k>`, removed
+/// when dropped. Without it every job of a user shares `/tmp/ompi.<host>.<uid>`, which a job
+/// that ends removes when empty, and a job starting at that moment (another study, a test
+/// suite) can fail in `orte_init`. Directly under /tmp: OpenMPI's socket paths in it must
+/// stay short.
+struct SessionDir(PathBuf);
+
+impl SessionDir {
+    fn new() -> Result<SessionDir, String> {
+        for k in 0u32.. {
+            let p = PathBuf::from(format!("/tmp/piernik-study-{}-{k}", std::process::id()));
+            match std::fs::create_dir(&p) {
+                Ok(()) => return Ok(SessionDir(p)),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => {
+                    return Err(format!(
+                        "cannot create a session directory '{}' for mpirun: {e}",
+                        p.display()
+                    ))
+                }
+            }
+        }
+        unreachable!()
+    }
+}
+
+impl Drop for SessionDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 fn run_one(
     cli: &Cli,
     bin: &Path,
@@ -187,10 +219,13 @@ fn run_one(
     let dir = root.join(format!("{case}-{lim}-{cfl}-{n}"));
     for _ in 0..cli.repeat.max(1) {
         let _ = std::fs::remove_dir_all(&dir);
+        let session = SessionDir::new()?;
         let mut c = Command::new("mpirun");
         c.args(["--oversubscribe", "-n", &cli.ranks.to_string()])
             .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
             .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .env("OMPI_MCA_orte_tmpdir_base", &session.0)
+            .env("TMPDIR", &session.0)
             .arg(bin)
             .arg(&file)
             .arg("-q")
@@ -201,6 +236,7 @@ fn run_one(
             c.arg("--set").arg(s);
         }
         let o = c.output().map_err(|e| format!("cannot start mpirun: {e}"))?;
+        drop(session);
         if !o.status.success() {
             return Err(format!(
                 "{case} {lim} cfl {cfl} N {n}: run failed ({}): {}",
