@@ -52,7 +52,7 @@ impl Number {
 }
 
 /// The datasets of `/particles` besides the positions `x`, `y`, `z`, with their types, in
-/// the order [`crate::output::write_particles`] writes them.
+/// the order the output writes them (`write_particles` in this module's parent).
 pub const PARTICLE_ATTRIBUTES: [(&str, Number); 7] = [
     ("id", Number::U64),
     ("mass", Number::F64),
