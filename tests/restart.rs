@@ -468,7 +468,7 @@ fn redone_particle_run(ranks: usize, fault: &str, step: u64, sets: &[String], wh
     let o = mpirun(ranks)
         .env("PIERNIK_MPI_FAULT", format!("{fault}:{}:{step}", ranks - 1))
         .arg(problem("dust_in_gas"))
-        .arg("-q")
+        // Not quiet: the redo of a step past cfl_max is reported at info level.
         .arg("-o")
         .arg(d.path())
         .args(
