@@ -133,8 +133,11 @@ fn a_vanished_output_folder_ends_the_run_with_exit_1() {
         assert!(t0.elapsed().as_secs() < 60, "the run did not start");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    // The run keeps writing while the folder is removed: retry until it is gone.
-    while let Err(e) = std::fs::remove_dir_all(&out) {
+    // The folder vanishes at once (renamed away, then removed): removed file by file, it
+    // would still exist, half emptied, when a write into it fails.
+    let gone = d.path().join("gone");
+    std::fs::rename(&out, &gone).unwrap();
+    while let Err(e) = std::fs::remove_dir_all(&gone) {
         assert!(t0.elapsed().as_secs() < 60, "cannot remove the output folder: {e}");
     }
     let o = child.wait_with_output().unwrap();
