@@ -15,6 +15,7 @@ pub mod error;
 pub mod exact;
 pub mod exchange;
 pub mod fluid;
+pub mod godunov;
 pub mod mesh;
 pub mod mhd;
 pub mod output;

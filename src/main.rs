@@ -36,13 +36,48 @@ struct Cli {
     quiet: bool,
 }
 
+/// A process started without a launcher (`piernik-mpi problem.toml`) is an MPI singleton.
+/// OpenMPI then starts a runtime daemon for it and probes every network transport, which
+/// costs 0.2-0.4 s, more than a whole small run; a singleton needs neither (it spawns no
+/// processes and talks only to itself). Unless the user set them, the singleton is
+/// started isolated with the shared-memory and self transports: MPI_Init then takes ~30 ms.
+/// Processes that mpirun, srun or another launcher started are left as they are.
+fn singleton_defaults() {
+    let launched = std::env::vars_os().any(|(k, _)| {
+        let k = k.to_string_lossy();
+        [
+            "OMPI_COMM_WORLD_SIZE",
+            "PMIX_RANK",
+            "PMI_RANK",
+            "PMI_SIZE",
+            "OMPI_MCA_orte_hnp_uri",
+        ]
+        .contains(&k.as_ref())
+    });
+    if launched {
+        return;
+    }
+    for (k, v) in [
+        ("OMPI_MCA_ess_singleton_isolated", "1"),
+        ("OMPI_MCA_pml", "ob1"),
+        ("OMPI_MCA_btl", "self,vader"),
+    ] {
+        if std::env::var_os(k).is_none() {
+            // SAFETY: called first in main, before MPI or any other thread exists.
+            unsafe { std::env::set_var(k, v) };
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let started = std::time::Instant::now();
+    singleton_defaults();
     let Some(universe) = mpi::initialize() else {
         eprintln!("error: MPI could not be initialised");
         return ExitCode::from(1);
     };
     let world = universe.world();
+    let mpi_ready = started.elapsed();
     // Dropped before `universe` (which finalises MPI), also on the early returns below.
     let agreement = piernik_mpi::output::init_write_agreement(&world);
     let rank = world.rank();
@@ -76,6 +111,10 @@ fn main() -> ExitCode {
             .format_timestamp(None)
             .format_target(false)
             .init();
+        log::debug!(
+            "start-up: MPI initialised after {:.1} ms",
+            1e3 * mpi_ready.as_secs_f64()
+        );
         match main_rank(&world, cli, started) {
             Ok(()) => 0u8,
             Err(e) => {
@@ -90,6 +129,11 @@ fn main() -> ExitCode {
     drop(world);
     drop(universe);
     ExitCode::from(code)
+}
+
+/// A debug-level line (`RUST_LOG=debug`) of the milliseconds since the process started.
+fn log_startup(what: &str, started: std::time::Instant) {
+    log::debug!("start-up: {what} after {:.1} ms", 1e3 * started.elapsed().as_secs_f64());
 }
 
 fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::time::Instant) -> Result<(), RunError> {
@@ -111,6 +155,7 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::
             Setup::new(cfg, nranks, &base_dir)
         })(),
     )?;
+    log_startup("problem read and set up", started);
     if cli.check {
         if rank == 0 {
             print!("{}", setup.describe());
@@ -129,6 +174,7 @@ fn main_rank(world: &mpi::topology::SimpleCommunicator, cli: Cli, started: std::
         // Read and checked before anything is written: a bad file leaves no trace.
         sim.load_checkpoint(file)?;
     }
+    log_startup("blocks allocated and initialised", started);
     piernik_mpi::driver::prepare_output_dir(world, &out_dir)?;
     if rank == 0 && !quiet {
         let from = match &cli.restart {

@@ -7,18 +7,21 @@
 //! sweep may advance only a part of the block ([`Part`]), for the overlapped exchange.
 
 use crate::config::FluidKind;
-use crate::fluid::{Block, Fluid, EN, MX, RHO};
+use crate::fluid::{Block, Fluid, Solver, EN, MX, RHO};
+use crate::godunov::{godunov_lines, AdiabaticGas, GodunovWork, IsothermalGas};
 use crate::mesh::{BlockGeom, Domain};
 use crate::mhd::hlld::{hlld_lines, HlldWork};
 use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Ionized, Isothermal, Limiter, Lines, Workspace};
 use smallvec::SmallVec;
 use std::ops::Range;
 
-/// Scratch space of the sweeps: the RTVD kernel's and the HLLD sweeps'.
+/// Scratch space of the sweeps: the RTVD kernel's, the HLLC and the HLLD sweeps'.
 #[derive(Debug, Default, Clone)]
 pub struct SweepWork {
     /// Scratch of the RTVD kernel.
     pub rtvd: Workspace,
+    /// Scratch of the HLLC sweeps of the gas fluids.
+    pub godunov: GodunovWork,
     /// Scratch of the HLLD sweeps of the ionized fluid.
     pub hlld: HlldWork,
 }
@@ -128,7 +131,24 @@ pub fn sweep_block(
         floors,
         ghost: &mut ghost,
     };
+    let dtdx = s.dtdx;
     match fl.kind {
+        FluidKind::Adiabatic if fl.solver == Solver::Hllc => {
+            let g = AdiabaticGas { gamma: fl.gamma };
+            for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
+                s.run_with(b, lines, |u, len, work| {
+                    godunov_lines(&g, limiter, u, len, vars, lines, dtdx, &mut work.godunov)
+                })
+            })
+        }
+        FluidKind::Isothermal if fl.solver == Solver::Hllc => {
+            let g = IsothermalGas { cs: fl.cs_iso };
+            for_lines::<4>(b, fl, d, part, poll, |b, vars, lines| {
+                s.run_with(b, lines, |u, len, work| {
+                    godunov_lines(&g, limiter, u, len, vars, lines, dtdx, &mut work.godunov)
+                })
+            })
+        }
         FluidKind::Adiabatic => {
             let e = Adiabatic {
                 gamma: fl.gamma,
@@ -150,8 +170,8 @@ pub fn sweep_block(
             };
             let bc = bcen.expect("the ionized fluid needs the cell-centred field");
             let avars = [d, (d + 1) % 3, (d + 2) % 3];
-            if fl.hlld {
-                let (gamma, dtdx) = (fl.gamma, s.dtdx);
+            if fl.solver == Solver::Hlld {
+                let gamma = fl.gamma;
                 for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
                     s.run_with(b, lines, |u, len, work| {
                         hlld_lines(gamma, limiter, u, len, vars, lines, dtdx, &mut work.hlld, bc, avars)
@@ -478,7 +498,7 @@ mod tests {
             density_floor: 0.0,
             pressure_floor: 0.0,
             freezing_smooth: 0.1,
-            hlld: false,
+            solver: Solver::Rtvd,
         };
         (dom, b, fl)
     }

@@ -296,3 +296,43 @@ fn mhd_blast_3d_mixed_faces() {
         L3D,
     );
 }
+
+/// The HLLC sweeps (`scheme.flux = "hllc"`): the positivity guard decides a face's flux from
+/// the cells on both sides, so the cells beyond a block's or tile's end are checked too.
+#[test]
+fn hllc_sweeps_on_any_layout() {
+    const H: &str = "scheme.flux=\"hllc\"";
+    matrix("hllc sod outflow", "sod", &["domain.n=[64]", "output.dt=0.05", H], L1D);
+    matrix(
+        "hllc sound_wave isothermal",
+        "sound_wave",
+        &[
+            "domain.n=[64]",
+            r#"fluids.gas={kind="isothermal",sound_speed=1.0}"#,
+            "problem.amplitude=1e-3",
+            "output.dt=0.25",
+            H,
+        ],
+        L1D,
+    );
+    let mut s2 = SEDOV_2D.to_vec();
+    s2.extend([
+        r#"domain.boundary=["periodic",["reflecting","outflow"]]"#,
+        "time.t_end=0.3",
+        "output.dt=0.05",
+        H,
+    ]);
+    matrix("hllc sedov 2-D periodic x, reflecting|outflow y", "sedov", &s2, L2D);
+    matrix(
+        "hllc sedov 3-D 24^3 reflecting",
+        "sedov",
+        &[
+            "domain.n=[24,24,24]",
+            r#"domain.boundary=["reflecting","reflecting","reflecting"]"#,
+            "time.t_end=0.15",
+            "output.dt=0.05",
+            H,
+        ],
+        L3D,
+    );
+}

@@ -56,6 +56,28 @@ fn dust_in_gas_shipped_2d() {
     );
 }
 
+/// The particles with back-reaction on a gas advanced by the HLLC sweeps.
+#[test]
+fn dust_in_gas_on_hllc_gas() {
+    let sets = [
+        "domain.n=[48,48]",
+        "particles.init.count=400",
+        "particles.init.mass=2.5e-5",
+        "time.t_end=0.5",
+        "particles.sticking.mode=\"none\"",
+        "particles.backreaction=true",
+        "scheme.flux=\"hllc\"",
+    ];
+    matrix(
+        "dust_in_gas 48^2 CIC, hllc gas",
+        &problem("dust_in_gas"),
+        "dust_in_gas",
+        &sets,
+        L2D,
+        false,
+    );
+}
+
 #[test]
 fn dust_in_gas_3d_tsc() {
     let sets = [

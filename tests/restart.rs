@@ -159,6 +159,29 @@ fn hydro_restart_is_bitwise_on_any_rank_count() {
 }
 
 #[test]
+fn hllc_restart_is_bitwise_on_any_rank_count() {
+    restart_matrix(
+        "hllc sedov 2-D",
+        &problem("sedov"),
+        "sedov",
+        &[
+            "domain.n=[48,48]",
+            "domain.lo=[-0.5,-0.5]",
+            "domain.hi=[0.5,0.5]",
+            "domain.boundary=[\"outflow\",\"reflecting\"]",
+            "time.t_end=0.04",
+            "output.dt=0.01",
+            "output.checkpoint_dt=0.01",
+            "scheme.flux=\"hllc\"",
+        ],
+        3,
+        1,
+        &[(2, "[2,1]"), (1, "[1,1]"), (4, "[2,2]")],
+        false,
+    );
+}
+
+#[test]
 fn mhd_restart_is_bitwise_on_any_rank_count() {
     restart_matrix(
         "orszag_tang 64^2",

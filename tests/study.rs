@@ -35,6 +35,8 @@ fn short_ladder_table_and_figures() {
             "1",
             "--cases",
             "sod,mhd_fast_wave",
+            "--fluxes",
+            "rtvd,hllc",
             "--out",
         ])
         .arg(&out)
@@ -49,28 +51,35 @@ fn short_ladder_table_and_figures() {
         .skip(1)
         .map(|l| l.split(',').map(String::from).collect())
         .collect();
-    // 2 cases x 4 limiters x 2 CFL x 2 resolutions
-    assert_eq!(rows.len(), 32, "{text}");
-    let get = |case: &str, lim: &str, cfl: &str, n: &str| -> f64 {
-        rows.iter()
-            .find(|r| r[0] == case && r[1] == lim && r[2] == cfl && r[3] == n)
-            .unwrap_or_else(|| panic!("no row {case} {lim} {cfl} {n}"))[6]
-            .parse()
-            .unwrap()
+    // (sod with 2 fluxes, mhd_fast_wave with RTVD alone: HLLC is the gas fluids' flux) x 4
+    // limiters x 2 CFL x 2 resolutions
+    assert_eq!(rows.len(), 48, "{text}");
+    let get = |case: &str, flux: &str, lim: &str, cfl: &str, n: &str| -> f64 {
+        let r = rows
+            .iter()
+            .find(|r| r[0] == case && r[1] == flux && r[2] == lim && r[3] == cfl && r[4] == n)
+            .unwrap_or_else(|| panic!("no row {case} {flux} {lim} {cfl} {n}"));
+        let wall: f64 = r[7].parse().unwrap();
+        assert!(wall > 0.0, "whole-process time {wall}");
+        r[8].parse().unwrap()
     };
-    for case in ["sod", "mhd_fast_wave"] {
+    for (case, flux) in [("sod", "rtvd"), ("sod", "hllc"), ("mhd_fast_wave", "rtvd")] {
         for lim in ["vanleer", "minmod", "moncen", "superbee"] {
             for cfl in ["0.5", "0.8"] {
-                let (e64, e128) = (get(case, lim, cfl, "64"), get(case, lim, cfl, "128"));
-                assert!(e128 < e64, "{case} {lim} {cfl}: {e64} -> {e128}");
+                let (e64, e128) = (get(case, flux, lim, cfl, "64"), get(case, flux, lim, cfl, "128"));
+                assert!(e128 < e64, "{case} {flux} {lim} {cfl}: {e64} -> {e128}");
             }
         }
     }
-    // Sod at N = 128 (van Leer, CFL 0.8, t = 0.25 on [-0.5, 0.5]): L1(rho) 5.89e-3 measured.
-    let sod = get("sod", "vanleer", "0.8", "128");
+    // Sod at N = 128 (van Leer, CFL 0.8, t = 0.25 on [-0.5, 0.5]): L1(rho) 5.89e-3 measured;
+    // HLLC 3.32e-3 (below Athena++'s 3.46e-3).
+    let sod = get("sod", "rtvd", "vanleer", "0.8", "128");
     assert!(sod > 4e-3 && sod < 7e-3, "sod L1 {sod}");
+    let sod = get("sod", "hllc", "vanleer", "0.8", "128");
+    assert!(sod > 2e-3 && sod < 3.46e-3, "sod hllc L1 {sod}");
     // The fast wave converges at second order: 64 -> 128 by about 4.
-    let r = get("mhd_fast_wave", "vanleer", "0.8", "64") / get("mhd_fast_wave", "vanleer", "0.8", "128");
+    let r =
+        get("mhd_fast_wave", "rtvd", "vanleer", "0.8", "64") / get("mhd_fast_wave", "rtvd", "vanleer", "0.8", "128");
     assert!(r > 3.4 && r < 4.6, "fast wave ratio {r}");
     let summary = std::fs::read_to_string(out.join("speed_error.txt")).unwrap();
     // The peer's errors (Athena++ on this Sod, N = 128 .. 2048): this code's time to reach the
@@ -109,7 +118,7 @@ fn bad_arguments_are_refused() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("'bogus' is not a case"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--cases: 'bogus' is not one of"));
     let csv = d.path().join("t.csv");
     std::fs::write(&csv, "a,b\n1,2\n").unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_piernik-plot"))

@@ -125,10 +125,14 @@ enum Cmd {
         /// TrueType font for the text.
         #[arg(long, value_name = "TTF")]
         font: Option<PathBuf>,
-        /// Another code's ladder on the sod case, drawn with it (a table of
-        /// `ci/peer-athena-sod`, e.g. docs/peers/athena_sod.csv).
+        /// Other codes' ladders, each drawn with the case it names (tables of
+        /// `ci/peer-athena-sod` or `ci/peer-athena-blast`, e.g. docs/peers/athena_sod.csv).
         #[arg(long, value_name = "CSV")]
-        peer: Option<PathBuf>,
+        peer: Vec<PathBuf>,
+        /// Draw against the whole process's wall time (start-up included) in place of the
+        /// main-loop time.
+        #[arg(long)]
+        whole: bool,
     },
 }
 
@@ -229,9 +233,13 @@ fn run(cmd: Cmd) -> Result<(), PlotError> {
             size,
             font: font_path,
             peer,
+            whole,
         } => {
             let rows = figures::read_speed_csv(&table)?;
-            let peer = peer.map(|p| figures::read_peer_csv(&p)).transpose()?;
+            let peers = peer
+                .iter()
+                .map(|p| figures::read_peer_csv(p))
+                .collect::<Result<Vec<_>, _>>()?;
             let mut cases: Vec<String> = vec![];
             for r in &rows {
                 if !cases.contains(&r.case) {
@@ -241,7 +249,8 @@ fn run(cmd: Cmd) -> Result<(), PlotError> {
             font::load_font(font_path.as_deref())?;
             for case in &cases {
                 let path = PathBuf::from(format!("{}{case}.png", output.display()));
-                figures::speed(&rows, case, peer.as_ref().filter(|_| case == "sod"), &path, size)?;
+                let peer = peers.iter().find(|p| p.case == *case);
+                figures::speed(&rows, case, peer, whole, &path, size)?;
                 wrote(&path);
             }
         }

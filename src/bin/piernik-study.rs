@@ -26,9 +26,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use clap::Parser;
-use piernik_mpi::exact::{burgers_sine_cell_average, dust_sine_cell_average, riemann_cell_average_exact, RiemannState};
+use piernik_mpi::exact::{
+    burgers_sine_cell_average, dust_sine_cell_average, riemann_cell_average_exact, RiemannState, SedovTaylor,
+};
 use piernik_mpi::plot::data::Output;
-use piernik_mpi::plot::figures::{read_peer_csv, read_speed_csv, Peer};
+use piernik_mpi::plot::figures::{read_peer_csv, read_speed_csv, Peer, SPEED_HEADER};
 
 #[derive(Parser, Debug)]
 #[command(version, about = "Speed against error of the solver's test problems (CSV)")]
@@ -39,9 +41,21 @@ struct Cli {
     /// Ranks per run.
     #[arg(long, default_value_t = 1)]
     ranks: usize,
-    /// Largest resolution of the ladders (from 64, doubling).
+    /// Largest resolution of the ladders (from 64, doubling; 3D cases from 32).
     #[arg(long, default_value_t = 2048)]
     max_n: usize,
+    /// The resolutions of the ladders, in place of the doubling ladder up to --max-n.
+    #[arg(long, value_delimiter = ',')]
+    ns: Option<Vec<usize>>,
+    /// Fluxes of the gas sweeps to run (`scheme.flux`): rtvd, hllc.
+    #[arg(long, value_delimiter = ',', default_value = "rtvd")]
+    fluxes: Vec<String>,
+    /// Limiters to run (default all four).
+    #[arg(long, value_delimiter = ',')]
+    limiters: Option<Vec<String>>,
+    /// Courant numbers to run.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.5, 0.8])]
+    cfls: Vec<f64>,
     /// Cases to run (default all): sod, dust_sine_smooth, dust_sine_shock, sound_wave,
     /// mhd_fast_wave.
     #[arg(long, value_delimiter = ',')]
@@ -55,19 +69,28 @@ struct Cli {
     /// The piernik-mpi binary (default: next to this one).
     #[arg(long)]
     bin: Option<PathBuf>,
-    /// Another code's sod ladder (`n,main_loop_s,wall_s,l1`, from `ci/peer-athena-sod`) to
-    /// compare the sod case with.
+    /// Other codes' ladders (`n,main_loop_s,wall_s,l1`, from `ci/peer-athena-sod` or
+    /// `ci/peer-athena-blast`) to compare the case each names with.
     #[arg(long, value_name = "CSV")]
-    peer: Option<PathBuf>,
+    peer: Vec<PathBuf>,
     /// Summarise this existing table (a speed_error.csv) instead of running.
     #[arg(long, value_name = "CSV")]
     from: Option<PathBuf>,
+    /// Print the sedov_3d case's L1 of another code's density cube instead of running: a
+    /// file of N^3 little-endian f64, x fastest, on [-0.5, 0.5]^3 at time `--time`
+    /// (`ci/peer-athena-blast` scores Athena++'s outputs with it).
+    #[arg(long, value_name = "RAW", requires = "time")]
+    score_sedov: Option<PathBuf>,
+    /// The time of the `--score-sedov` cube.
+    #[arg(long)]
+    time: Option<f64>,
 }
 
 const LIMITERS: [&str; 4] = ["vanleer", "minmod", "moncen", "superbee"];
-const CFLS: [f64; 2] = [0.5, 0.8];
-const CASES: [&str; 5] = [
+const FLUXES: [&str; 2] = ["rtvd", "hllc"];
+const CASES: [&str; 6] = [
     "sod",
+    "sedov_3d",
     "dust_sine_smooth",
     "dust_sine_shock",
     "sound_wave",
@@ -79,6 +102,10 @@ fn case_setup(case: &str, n: usize) -> (&'static str, Vec<String>) {
     let ts = 1.0 / (2.0 * std::f64::consts::PI);
     let mut sets = vec![format!("domain.n=[{n}]"), "output.dt=1e9".to_string()];
     let problem = match case {
+        "sedov_3d" => {
+            sets[0] = format!("domain.n=[{n},{n},{n}]");
+            "sedov_3d"
+        }
         "sod" => {
             sets.extend([
                 "domain.lo=[-0.5]".to_string(),
@@ -132,6 +159,10 @@ fn error(case: &str, first: &Output, last: &Output) -> Result<f64, String> {
             let exact = averages(&|a, b| riemann_cell_average_exact(l, r, 1.4, 0.0, t, a, b).rho);
             mean_abs_diff(&rho, &exact)
         }
+        "sedov_3d" => {
+            let rho = last.field("gas_density").map_err(e)?;
+            sedov_l1(&rho, last.dims, last.lo, dx, t)
+        }
         "dust_sine_smooth" => {
             let rho = last.field("dust_density").map_err(e)?;
             let exact = averages(&|a, b| dust_sine_cell_average(1.0, 1.0, t, a, b));
@@ -157,14 +188,60 @@ fn error(case: &str, first: &Output, last: &Output) -> Result<f64, String> {
     })
 }
 
+/// The 3D Sedov–Taylor case's ambient pressure (the deposit E = 1 in the cells within 3.5
+/// cells of the centre, rho = 1, gamma 5/3, at every resolution).
+const SEDOV_P0: f64 = 1e-5;
+
+/// L1 of the density `rho` (cube of `dims` cells of size `dx` from `lo`) against the
+/// Sedov–Taylor solution of E = 1, rho0 = 1, gamma 5/3 at time `t`, centred at the origin,
+/// the exact density averaged over 4^3 points per cell.
+fn sedov_l1(rho: &[f64], dims: [usize; 3], lo: [f64; 3], dx: f64, t: f64) -> f64 {
+    let st = SedovTaylor::new(5.0 / 3.0, 3);
+    const S: usize = 4;
+    let mut sum = 0.0;
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                let c = [i, j, k].map(|q| q as f64);
+                let mut avg = 0.0;
+                for (a, b, cc) in (0..S * S * S).map(|q| (q % S, (q / S) % S, q / (S * S))) {
+                    let x = [a, b, cc].map(|o| (o as f64 + 0.5) / S as f64);
+                    let r2: f64 = (0..3).map(|q| (lo[q] + (c[q] + x[q]) * dx).powi(2)).sum();
+                    avg += st.state(1.0, 1.0, t, r2.sqrt())[0];
+                }
+                sum += (rho[(k * dims[1] + j) * dims[0] + i] - avg / (S * S * S) as f64).abs();
+            }
+        }
+    }
+    sum / rho.len() as f64
+}
+
 struct Row {
     case: String,
+    flux: &'static str,
     limiter: &'static str,
     cfl: f64,
     n: usize,
     steps: u64,
     time_s: f64,
+    /// Whole-process wall time (start-up and outputs included), NaN when not measured.
+    wall_s: f64,
     l1: f64,
+}
+
+impl Row {
+    /// The setting of the row: the limiter, after the flux when it is not RTVD.
+    fn setting(&self) -> String {
+        setting(self.flux, self.limiter)
+    }
+}
+
+fn setting(flux: &str, lim: &str) -> String {
+    if flux == "rtvd" {
+        lim.to_string()
+    } else {
+        format!("{flux}-{lim}")
+    }
 }
 
 /// A session directory of OpenMPI for one mpirun, `/tmp/piernik-study-<pid>-<k>`, removed
@@ -204,19 +281,29 @@ fn run_one(
     bin: &Path,
     root: &Path,
     case: &str,
-    lim: &'static str,
+    (flux, lim): (&'static str, &'static str),
     cfl: f64,
     n: usize,
 ) -> Result<Row, String> {
     let (problem, mut sets) = case_setup(case, n);
+    sets.push(format!("scheme.flux=\"{flux}\""));
     sets.push(format!("scheme.limiter=\"{lim}\""));
     sets.push(format!("time.cfl={cfl}"));
-    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+    let mut file = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("run")
         .join(problem)
         .join("problem.toml");
     let mut best: Option<(f64, u64)> = None;
-    let dir = root.join(format!("{case}-{lim}-{cfl}-{n}"));
+    let mut wall_best = f64::INFINITY;
+    let dir = root.join(format!("{case}-{flux}-{lim}-{cfl}-{n}"));
+    if case == "sedov_3d" {
+        // The shipped scene fixes the pressure ratio; this case the ambient pressure.
+        let text = std::fs::read_to_string(&file).map_err(|e| e.to_string())?;
+        let text = text.replace("pressure_ratio = 1e6", &format!("p0 = {SEDOV_P0:e}"));
+        std::fs::create_dir_all(root).map_err(|e| e.to_string())?;
+        file = root.join(format!("sedov_3d-{}.toml", std::process::id()));
+        std::fs::write(&file, text).map_err(|e| e.to_string())?;
+    }
     for _ in 0..cli.repeat.max(1) {
         let _ = std::fs::remove_dir_all(&dir);
         let session = SessionDir::new()?;
@@ -235,11 +322,13 @@ fn run_one(
         for s in &sets {
             c.arg("--set").arg(s);
         }
+        let t0 = std::time::Instant::now();
         let o = c.output().map_err(|e| format!("cannot start mpirun: {e}"))?;
+        wall_best = wall_best.min(t0.elapsed().as_secs_f64());
         drop(session);
         if !o.status.success() {
             return Err(format!(
-                "{case} {lim} cfl {cfl} N {n}: run failed ({}): {}",
+                "{case} {flux} {lim} cfl {cfl} N {n}: run failed ({}): {}",
                 o.status,
                 String::from_utf8_lossy(&o.stderr)
             ));
@@ -264,35 +353,39 @@ fn run_one(
     let (time_s, steps) = best.unwrap();
     Ok(Row {
         case: case.to_string(),
+        flux,
         limiter: lim,
         cfl,
         n,
         steps,
         time_s,
+        wall_s: wall_best,
         l1,
     })
 }
 
 /// The time the ladder of `key` needs to reach the error `target`, interpolated in log-log
 /// between the resolutions that bracket it (None if no run of the ladder reaches it).
-fn time_to_reach(ladder: &[&Row], target: f64) -> Option<f64> {
+/// `time` is the row's main-loop or whole-process time.
+fn time_to_reach(ladder: &[&Row], target: f64, time: impl Fn(&Row) -> f64) -> Option<f64> {
     for w in ladder.windows(2) {
         let (a, b) = (w[0], w[1]);
         if a.l1 <= target {
-            return Some(a.time_s);
+            return Some(time(a));
         }
         if b.l1 <= target {
             let f = (target.ln() - a.l1.ln()) / (b.l1.ln() - a.l1.ln());
-            return Some((a.time_s.ln() + f * (b.time_s.ln() - a.time_s.ln())).exp());
+            return Some((time(a).ln() + f * (time(b).ln() - time(a).ln())).exp());
         }
     }
-    ladder.first().filter(|r| r.l1 <= target).map(|r| r.time_s)
+    ladder.first().filter(|r| r.l1 <= target).map(|r| time(r))
 }
 
 /// Per case: the settings on the front of error against cost (no faster run has a smaller
-/// error), the cheapest setting for errors a decade apart, and for Sod with a `peer` the time
-/// to reach each of the peer's errors against the peer's.
-fn summary(rows: &[Row], cases: &[String], peer: Option<&Peer>) -> String {
+/// error), the cheapest setting for errors a decade apart, and with a `peer` on the case the
+/// time to reach each of the peer's errors against the peer's (main loop, and whole process
+/// where both were measured).
+fn summary(rows: &[Row], cases: &[String], peers: &[Peer]) -> String {
     let mut s = String::new();
     for case in cases {
         let mine: Vec<&Row> = rows.iter().filter(|r| &r.case == case).collect();
@@ -305,18 +398,40 @@ fn summary(rows: &[Row], cases: &[String], peer: Option<&Peer>) -> String {
                 best = r.l1;
                 s += &format!(
                     "  {:>9.3e} s  L1 {:.3e}  {} CFL {} N {}\n",
-                    r.time_s, r.l1, r.limiter, r.cfl, r.n
+                    r.time_s,
+                    r.l1,
+                    r.setting(),
+                    r.cfl,
+                    r.n
                 );
             }
         }
-        let ladder = |lim: &str, cfl: f64| -> Vec<&Row> {
+        let ladder = |key: &(String, f64)| -> Vec<&Row> {
             let mut v: Vec<&Row> = mine
                 .iter()
                 .copied()
-                .filter(|r| r.limiter == lim && r.cfl == cfl)
+                .filter(|r| r.setting() == key.0 && r.cfl == key.1)
                 .collect();
             v.sort_by_key(|r| r.n);
             v
+        };
+        let mut keys: Vec<(String, f64)> = vec![];
+        for r in &mine {
+            let k = (r.setting(), r.cfl);
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        // The cheapest setting to reach `target`: (time, setting, CFL), fastest first.
+        let options = |target: f64, whole: bool| -> Vec<(f64, String, f64)> {
+            let time = |r: &Row| if whole { r.wall_s } else { r.time_s };
+            let mut opts: Vec<(f64, String, f64)> = keys
+                .iter()
+                .filter_map(|k| time_to_reach(&ladder(k), target, time).map(|t| (t, k.0.clone(), k.1)))
+                .filter(|o| o.0.is_finite())
+                .collect();
+            opts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            opts
         };
         let (emin, emax) = mine
             .iter()
@@ -324,16 +439,8 @@ fn summary(rows: &[Row], cases: &[String], peer: Option<&Peer>) -> String {
         let mut target = 10f64.powf(emax.log10().floor());
         s += &format!("{case}: the cheapest setting for a given error\n");
         while target >= emin {
-            let mut opts: Vec<(f64, &str, f64)> = vec![];
-            for lim in LIMITERS {
-                for cfl in CFLS {
-                    if let Some(t) = time_to_reach(&ladder(lim, cfl), target) {
-                        opts.push((t, lim, cfl));
-                    }
-                }
-            }
-            opts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if let Some(&(t, lim, cfl)) = opts.first() {
+            let opts = options(target, false);
+            if let Some((t, lim, cfl)) = opts.first() {
                 let next = opts.get(1).map_or(String::new(), |o| {
                     format!(" (next: {} CFL {}, x{:.2})", o.1, o.2, o.0 / t)
                 });
@@ -341,34 +448,30 @@ fn summary(rows: &[Row], cases: &[String], peer: Option<&Peer>) -> String {
             }
             target /= 10.0;
         }
-        if let Some(peer) = peer.filter(|_| case == "sod") {
-            s += &format!(
-                "sod against {}: this code's main-loop time to reach its error\n",
-                peer.label
-            );
-            for &(n, ta, ea) in &peer.points {
-                let mut opts: Vec<(f64, &str, f64)> = vec![];
-                for lim in LIMITERS {
-                    for cfl in CFLS {
-                        if let Some(t) = time_to_reach(&ladder(lim, cfl), ea) {
-                            opts.push((t, lim, cfl));
-                        }
-                    }
+        for peer in peers.iter().filter(|p| p.case == *case) {
+            s += &format!("{case} against {}: this code's time to reach its error\n", peer.label);
+            for (&(n, ta, ea), &wa) in peer.points.iter().zip(&peer.wall) {
+                s += &format!("  N {n:>4}: L1 {ea:.2e} in {ta:.2e} s (whole process {wa:.2e} s); here ");
+                match options(ea, false).first() {
+                    Some((t, lim, cfl)) => s += &format!("{lim} CFL {cfl} in {t:.2e} s ({:.2}x)", t / ta),
+                    None => s += "not reached",
                 }
-                opts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                match opts.first() {
-                    Some(&(t, lim, cfl)) => {
-                        s += &format!(
-                            "  N {n:>4}: L1 {ea:.2e} in {ta:.2e} s; here {lim} CFL {cfl} in {t:.2e} s ({:.2}x the peer's time)\n",
-                            t / ta
-                        )
-                    }
-                    None => s += &format!("  N {n:>4}: L1 {ea:.2e} in {ta:.2e} s; not reached here\n"),
+                if let Some((t, lim, cfl)) = options(ea, true).first() {
+                    s += &format!("; whole process {lim} CFL {cfl} in {t:.2e} s ({:.2}x)", t / wa);
                 }
+                s += "\n";
             }
         }
     }
     s
+}
+
+/// `name` as one of `list` (a static name), or exit 2 naming the option.
+fn pick(list: &[&'static str], name: &str, opt: &str) -> &'static str {
+    list.iter().copied().find(|l| *l == name).unwrap_or_else(|| {
+        eprintln!("error: {opt}: '{name}' is not one of {}", list.join(", "));
+        std::process::exit(2)
+    })
 }
 
 fn main() {
@@ -377,31 +480,45 @@ fn main() {
         eprintln!("error: {msg}");
         std::process::exit(2)
     };
-    let peer = cli
+    let peers: Vec<Peer> = cli
         .peer
-        .as_ref()
-        .map(|p| read_peer_csv(p).unwrap_or_else(|e| fail(format!("--peer: {e}"))));
+        .iter()
+        .map(|p| read_peer_csv(p).unwrap_or_else(|e| fail(format!("--peer: {e}"))))
+        .collect();
+    if let Some(raw) = &cli.score_sedov {
+        let bytes = std::fs::read(raw).unwrap_or_else(|e| fail(format!("--score-sedov: '{}': {e}", raw.display())));
+        let rho: Vec<f64> = bytes
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+            .collect();
+        let n = (rho.len() as f64).cbrt().round() as usize;
+        if n * n * n != rho.len() || bytes.len() % 8 != 0 {
+            fail(format!("--score-sedov: {} values are not a cube", rho.len()));
+        }
+        let t = cli.time.expect("required by clap");
+        println!("{:.6e}", sedov_l1(&rho, [n; 3], [-0.5; 3], 1.0 / n as f64, t));
+        return;
+    }
     if let Some(table) = &cli.from {
         let mut rows = vec![];
         let mut cases: Vec<String> = vec![];
         for r in read_speed_csv(table).unwrap_or_else(|e| fail(format!("--from: {e}"))) {
-            let Some(limiter) = LIMITERS.into_iter().find(|l| *l == r.limiter) else {
-                fail(format!("--from: limiter '{}' is not one of {LIMITERS:?}", r.limiter))
-            };
             if !cases.contains(&r.case) {
                 cases.push(r.case.clone());
             }
             rows.push(Row {
+                flux: pick(&FLUXES, &r.flux, "--from: flux"),
+                limiter: pick(&LIMITERS, &r.limiter, "--from: limiter"),
                 case: r.case,
-                limiter,
                 cfl: r.cfl,
                 n: r.n,
                 steps: 0,
                 time_s: r.time_s,
+                wall_s: r.wall_s.unwrap_or(f64::NAN),
                 l1: r.l1,
             });
         }
-        print!("{}", summary(&rows, &cases, peer.as_ref()));
+        print!("{}", summary(&rows, &cases, &peers));
         return;
     }
     let bin = cli
@@ -413,49 +530,65 @@ fn main() {
         .clone()
         .unwrap_or_else(|| CASES.iter().map(|s| s.to_string()).collect());
     for c in &cases {
-        if !CASES.contains(&c.as_str()) {
-            eprintln!("error: --cases: '{c}' is not a case ({})", CASES.join(", "));
-            std::process::exit(2);
-        }
+        pick(&CASES, c, "--cases");
     }
+    let fluxes: Vec<&'static str> = cli.fluxes.iter().map(|f| pick(&FLUXES, f, "--fluxes")).collect();
+    let limiters: Vec<&'static str> = match &cli.limiters {
+        Some(l) => l.iter().map(|f| pick(&LIMITERS, f, "--limiters")).collect(),
+        None => LIMITERS.to_vec(),
+    };
     if let Err(e) = std::fs::create_dir_all(&cli.out) {
         eprintln!("error: cannot create '{}': {e}", cli.out.display());
         std::process::exit(1);
     }
     let root = cli.out.join("runs");
     let mut rows = vec![];
-    let ns: Vec<usize> = std::iter::successors(Some(64usize), |n| Some(2 * n))
-        .take_while(|&n| n <= cli.max_n)
-        .collect();
     for case in &cases {
-        for lim in LIMITERS {
-            for cfl in CFLS {
-                for &n in &ns {
-                    match run_one(&cli, &bin, &root, case, lim, cfl, n) {
-                        Ok(r) => {
-                            println!(
-                                "{:<17} {:<8} cfl {:.1} N {:>5}: L1 {:.3e} in {:.4} s ({} steps)",
-                                r.case, r.limiter, r.cfl, r.n, r.l1, r.time_s, r.steps
-                            );
-                            rows.push(r);
-                        }
-                        Err(e) => {
-                            eprintln!("error: {e}");
-                            std::process::exit(1);
+        let ns: Vec<usize> = cli.ns.clone().unwrap_or_else(|| {
+            let n0 = if case == "sedov_3d" { 32 } else { 64 };
+            std::iter::successors(Some(n0), |n| Some(2 * n))
+                .take_while(|&n| n <= cli.max_n)
+                .collect()
+        });
+        // HLLC is the flux of the gas fluids: the dust and MHD cases have none.
+        let gas = matches!(case.as_str(), "sod" | "sedov_3d" | "sound_wave");
+        for &flux in fluxes.iter().filter(|&&f| gas || f == "rtvd") {
+            for &lim in &limiters {
+                for &cfl in &cli.cfls {
+                    for &n in &ns {
+                        match run_one(&cli, &bin, &root, case, (flux, lim), cfl, n) {
+                            Ok(r) => {
+                                println!(
+                                    "{:<17} {:<14} cfl {:.1} N {:>5}: L1 {:.3e} in {:.4} s, whole {:.4} s ({} steps)",
+                                    r.case,
+                                    r.setting(),
+                                    r.cfl,
+                                    r.n,
+                                    r.l1,
+                                    r.time_s,
+                                    r.wall_s,
+                                    r.steps
+                                );
+                                rows.push(r);
+                            }
+                            Err(e) => {
+                                eprintln!("error: {e}");
+                                std::process::exit(1);
+                            }
                         }
                     }
                 }
             }
         }
     }
-    let mut csv = String::from("case,limiter,cfl,n,steps,time_s,l1\n");
+    let mut csv = format!("{SPEED_HEADER}\n");
     for r in &rows {
         csv += &format!(
-            "{},{},{},{},{},{:.6e},{:.6e}\n",
-            r.case, r.limiter, r.cfl, r.n, r.steps, r.time_s, r.l1
+            "{},{},{},{},{},{},{:.6e},{:.6e},{:.6e}\n",
+            r.case, r.flux, r.limiter, r.cfl, r.n, r.steps, r.time_s, r.wall_s, r.l1
         );
     }
-    let report = summary(&rows, &cases, peer.as_ref());
+    let report = summary(&rows, &cases, &peers);
     print!("{report}");
     let _ = std::fs::write(cli.out.join("speed_error.txt"), &report);
     let path = cli.out.join("speed_error.csv");

@@ -274,7 +274,7 @@ mod tests {
     fn parses_and_defaults() {
         let c = Config::from_tree(base()).unwrap();
         assert_eq!(c.time.cfl, 0.8);
-        assert_eq!(c.scheme.limiter, Limiter::VanLeer);
+        assert_eq!(c.scheme.limiter(), Limiter::VanLeer);
     }
 
     #[test]

@@ -159,21 +159,74 @@ fn default_max_steps() -> u64 {
     u64::MAX
 }
 
-/// `[scheme]`: options of the RTVD solver.
+/// `[scheme]`: the solver of the gas fluids' sweeps.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SchemeCfg {
-    /// Flux limiter of the second-order correction.
+    /// Flux limiter of the second-order correction (RTVD) or of the reconstructed slopes
+    /// (HLLC); when not given, [`SchemeCfg::limiter`] is the flux's default.
+    #[serde(default, rename = "limiter")]
+    pub limiter_key: Option<Limiter>,
+    /// The flux of the adiabatic and isothermal gases' sweeps.
     #[serde(default)]
-    pub limiter: Limiter,
+    pub flux: GasFlux,
+    /// The reconstruction of the HLLC sweeps.
+    #[serde(default)]
+    pub reconstruction: Reconstruction,
 }
 
 impl Default for SchemeCfg {
     fn default() -> Self {
         SchemeCfg {
-            limiter: Limiter::VanLeer,
+            limiter_key: None,
+            flux: GasFlux::Rtvd,
+            reconstruction: Reconstruction::Plm,
         }
     }
+}
+
+impl SchemeCfg {
+    /// The limiter: `scheme.limiter`, or the flux's default: van Leer for RTVD (Piernik's
+    /// choice), monotonised central for HLLC (its slopes are those of the primitive
+    /// variables, where the steeper limiter halves the smearing of contacts; see
+    /// docs/physics.md).
+    pub fn limiter(&self) -> Limiter {
+        self.limiter_key.unwrap_or(match self.flux {
+            GasFlux::Rtvd => Limiter::VanLeer,
+            GasFlux::Hllc => Limiter::Moncen,
+        })
+    }
+}
+
+/// `scheme.flux`: how the gas fluids' sweeps compute their fluxes. The pressureless dust
+/// fluid always takes the RTVD kernel, and the ionized fluid the flux of `mhd.flux`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum GasFlux {
+    /// The Relaxing TVD kernel (the default).
+    #[default]
+    Rtvd,
+    /// MUSCL–Hancock with the HLLC Riemann solver (the `godunov` module).
+    Hllc,
+}
+
+impl GasFlux {
+    /// Name as written in the problem file.
+    pub fn name(self) -> &'static str {
+        match self {
+            GasFlux::Rtvd => "rtvd",
+            GasFlux::Hllc => "hllc",
+        }
+    }
+}
+
+/// `scheme.reconstruction`: the face states of the HLLC sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Reconstruction {
+    /// Piecewise linear primitive variables, slopes limited with `scheme.limiter`.
+    #[default]
+    Plm,
 }
 
 /// Flux limiter of the second-order correction. `lim(a, b)` is the limited difference (the

@@ -244,6 +244,16 @@ impl Config {
                 ));
             }
         }
+        if self.scheme.flux == GasFlux::Hllc
+            && !self
+                .fluids
+                .values()
+                .any(|f| matches!(f.kind, FluidKind::Adiabatic | FluidKind::Isothermal))
+        {
+            return input_err(
+                "scheme.flux = \"hllc\" is the flux of adiabatic and isothermal fluids, and this scene has none (dust always takes the RTVD kernel, the ionized fluid the flux of mhd.flux); remove scheme.flux or add such a fluid",
+            );
+        }
         if self.fluids.is_empty() && self.particles.is_none() {
             return input_err("no fluid and no particles: add a [fluids.<name>] table (e.g. [fluids.gas] kind = \"adiabatic\") or a [particles] table");
         }

@@ -462,6 +462,7 @@ impl<'c> Sim<'c> {
             // The state is that checkpoint: the end of a run that reaches t_end at once does
             // not write it again.
             checkpoints_step: Some(step),
+            startup_s: 0.0,
         };
         for (i, fc) in self.floors.iter_mut().enumerate() {
             let own = self.rank == 0;

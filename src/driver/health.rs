@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use super::{RunState, Sim};
 use crate::config::FluidKind;
 use crate::error::RunError;
-use crate::fluid::{Block, EN, MX, RHO};
+use crate::fluid::{Block, Solver, EN, MX, RHO};
 use crate::output;
 use crate::particles::Particles;
 use crate::rtvd::freezing;
@@ -134,7 +134,13 @@ impl Sim<'_> {
                     gm1: fl.gamma - 1.0,
                     gamma: fl.gamma,
                     cs_iso: fl.cs_iso,
-                    smooth: fl.freezing_smooth,
+                    // The HLLC sweeps' signal speed is |v| + c_s; the freezing speed of the
+                    // RTVD kernel is a smoothed bound of it.
+                    smooth: if fl.solver == Solver::Hllc {
+                        0.0
+                    } else {
+                        fl.freezing_smooth
+                    },
                     act_inv_dx: [0, 1, 2].map(|q| if dom.active[q] { inv_dx[q] } else { 0.0 }),
                 };
                 let mut ok = true;

@@ -118,6 +118,8 @@ pub struct RunState {
     pub restarted: bool,
     /// Step of the last checkpoint this run wrote (not kept in checkpoints).
     pub checkpoints_step: Option<u64>,
+    /// Seconds from the process's start to the time loop's (not kept in checkpoints).
+    pub startup_s: f64,
 }
 
 impl<'c> Sim<'c> {

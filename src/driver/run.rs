@@ -107,6 +107,8 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
     );
 
     let start = Instant::now();
+    sim.run.startup_s = opts.started.map_or(0.0, |t| start.duration_since(t).as_secs_f64());
+    log::debug!("start-up: the time loop begins after {:.1} ms", 1e3 * sim.run.startup_s);
     let start_step = sim.step;
     if !restarted {
         sim.output()?;

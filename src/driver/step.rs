@@ -121,7 +121,7 @@ impl Sim<'_> {
         self.exch
             .exchange_vars(self.comm, d, true, &mut self.blocks, vars, NG, &self.signs[d]);
         let t1 = Instant::now();
-        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
+        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter());
         for b in self.blocks.iter_mut() {
             let len = b.geom.len;
             self.bcen.resize(3 * len, 0.0);
@@ -261,7 +261,7 @@ impl Sim<'_> {
             .exchange_vars(self.comm, d, true, &mut self.blocks, vars, 3, &self.signs[d]);
         let t1 = Instant::now();
         self.exchange_s += (t1 - t0).as_secs_f64();
-        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter);
+        let (dom, lim) = (&self.setup.dom, self.setup.cfg.scheme.limiter());
         let ct_work = &mut self.ct_work;
         let mut step_blocks = |blocks: &mut [Block], poll: &mut dyn FnMut()| {
             for b in blocks.iter_mut() {
@@ -334,7 +334,7 @@ fn sweep_blocks(
     floors: &mut [FloorCount],
     poll: &mut dyn FnMut(),
 ) {
-    let lim = setup.cfg.scheme.limiter;
+    let lim = setup.cfg.scheme.limiter();
     for b in blocks.iter_mut() {
         for (fl, fc) in setup.fluids.list.iter().zip(floors.iter_mut()) {
             sweep_block(&setup.dom, b, fl, d, dt, lim, work, fc, None, part, poll, false);

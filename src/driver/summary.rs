@@ -28,6 +28,10 @@ pub struct Summary {
     pub t: f64,
     /// Wall seconds of the time loop (outputs included, start-up excluded).
     pub wall_s: f64,
+    /// Wall seconds from the start of the process's main function to the start of the time
+    /// loop (MPI, reading and checking the problem, allocating and initialising the blocks,
+    /// the output folder; before the initial output).
+    pub startup_s: f64,
     /// Cells of the domain times steps per wall second (all ranks together).
     pub cell_updates_per_s: f64,
     /// Particle pushes per wall second (0: no particles in this scene).
@@ -196,6 +200,7 @@ impl Sim<'_> {
             steps: self.step,
             t: self.t,
             wall_s: wall,
+            startup_s: self.run.startup_s,
             cell_updates_per_s: if wall > 0.0 {
                 ncells as f64 * steps_run as f64 / wall
             } else {

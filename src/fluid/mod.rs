@@ -8,7 +8,7 @@
 //! Owns the fluids' state and its layout. A kernel layer: no MPI, no files; it imports only
 //! the configuration and the mesh.
 
-use crate::config::{Config, FluidKind};
+use crate::config::{Config, FluidKind, GasFlux};
 use crate::mesh::BlockGeom;
 
 /// Index of density within a fluid's variables.
@@ -39,9 +39,19 @@ pub struct Fluid {
     pub pressure_floor: f64,
     /// Freezing-speed smoothing in units of c_s.
     pub freezing_smooth: f64,
-    /// Whether the sweeps use the HLLD flux in place of the RTVD kernel (the ionized fluid
-    /// with `[mhd] flux = "hlld"`).
-    pub hlld: bool,
+    /// The solver of the fluid's sweeps.
+    pub solver: Solver,
+}
+
+/// The solver of a fluid's sweeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solver {
+    /// The RTVD kernel.
+    Rtvd,
+    /// MUSCL–Hancock with the HLLC flux (a gas fluid with `scheme.flux = "hllc"`).
+    Hllc,
+    /// MUSCL–Hancock with the HLLD flux (the ionized fluid with `mhd.flux = "hlld"`).
+    Hlld,
 }
 
 impl Fluid {
@@ -95,8 +105,13 @@ impl Fluids {
                 density_floor: f.density_floor,
                 pressure_floor: f.pressure_floor,
                 freezing_smooth: f.freezing_smooth,
-                hlld: f.kind == FluidKind::Ionized
-                    && cfg.mhd.as_ref().is_some_and(|m| m.flux == crate::config::MhdFlux::Hlld),
+                solver: match f.kind {
+                    FluidKind::Ionized if cfg.mhd.as_ref().is_some_and(|m| m.flux == crate::config::MhdFlux::Hlld) => {
+                        Solver::Hlld
+                    }
+                    FluidKind::Adiabatic | FluidKind::Isothermal if cfg.scheme.flux == GasFlux::Hllc => Solver::Hllc,
+                    _ => Solver::Rtvd,
+                },
             });
             var0 += nvar;
         }

@@ -15,7 +15,7 @@ use std::path::Path;
 use crate::config::limits;
 use crate::config::{Config, FluidKind};
 use crate::error::RunError;
-use crate::fluid::Fluids;
+use crate::fluid::{Fluids, Solver};
 use crate::mesh::{Decomposition, Domain};
 use crate::particles::Particle;
 use crate::problems::{self, Problem};
@@ -120,8 +120,16 @@ impl Setup {
                 self.cfg.time.max_steps.to_string()
             }
         );
-        s += &format!("scheme       RTVD, limiter = {}\n", self.cfg.scheme.limiter.name());
-        if self.fluids.list.iter().any(|f| f.hlld) {
+        let sc = &self.cfg.scheme;
+        s += &format!(
+            "scheme       flux = {}, limiter = {}\n",
+            sc.flux.name(),
+            sc.limiter().name()
+        );
+        if self.fluids.list.iter().any(|f| f.solver == Solver::Hllc) {
+            s += "  gas        MUSCL-Hancock sweeps with the HLLC flux, PLM of the primitive variables (scheme.flux = \"hllc\")\n";
+        }
+        if self.fluids.list.iter().any(|f| f.solver == Solver::Hlld) {
             s += "  ionized    MUSCL-Hancock sweeps with the HLLD flux (mhd.flux = \"hlld\")\n";
         }
         for f in &self.fluids.list {

@@ -29,7 +29,7 @@ mod tests;
 pub use lines::{profiles, velocity};
 pub use map_2d::map;
 pub use particle_plots::{aggregates, dot_radius, particles, AggregateFile};
-pub use speed::{read_peer_csv, read_speed_csv, speed, Peer, SpeedRow};
+pub use speed::{read_peer_csv, read_speed_csv, speed, Peer, SpeedRow, SPEED_HEADER};
 
 /// The font family registered by [`super::font::load_font`].
 const FONT: &str = "sans-serif";
