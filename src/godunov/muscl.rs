@@ -147,15 +147,93 @@ pub fn godunov_lines<const N: usize, G: Gas<N>>(
     }
 }
 
+/// Calls `f(p, g)` for packed cells `lo .. hi` (whole lines of `w` lanes), `g` being the
+/// cell's offset in the block array from the first line read; lines back to back
+/// (`stride == w`) are walked as one run. No division in the loop.
 #[inline(always)]
-fn get<const N: usize>(a: &[f64], m: usize, p: usize) -> [f64; N] {
-    std::array::from_fn(|k| a[k * m + p])
+fn each_cell(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usize, usize)) {
+    if stride == w {
+        for p in lo..hi {
+            f(p, p);
+        }
+    } else {
+        for li in lo / w..hi / w {
+            let (pb, gb) = (li * w, li * stride);
+            for q in 0..w {
+                f(pb + q, gb + q);
+            }
+        }
+    }
+}
+
+/// The `N` values of packed cell `p` of `a` (`m` per variable).
+///
+/// # Safety
+/// `p < m` and `a` holds `N m` values.
+#[inline(always)]
+unsafe fn get<const N: usize>(a: &[f64], m: usize, p: usize) -> [f64; N] {
+    // SAFETY: as the caller promises.
+    std::array::from_fn(|k| unsafe { *a.get_unchecked(k * m + p) })
+}
+
+/// Stores `x` as packed cell `p` of `a` (`m` per variable).
+///
+/// # Safety
+/// `p < m` and `a` holds `N m` values.
+#[inline(always)]
+unsafe fn put<const N: usize>(a: &mut [f64], m: usize, p: usize, x: &[f64; N]) {
+    for (k, &v) in x.iter().enumerate() {
+        // SAFETY: as the caller promises.
+        unsafe { *a.get_unchecked_mut(k * m + p) = v };
+    }
 }
 
 #[inline(always)]
-fn put<const N: usize>(a: &mut [f64], m: usize, p: usize, x: &[f64; N]) {
-    for k in 0..N {
-        a[k * m + p] = x[k];
+fn pick<const N: usize>(c: bool, a: &[f64; N], b: &[f64; N]) -> [f64; N] {
+    std::array::from_fn(|k| if c { a[k] } else { b[k] })
+}
+
+/// The half-step states at the lower (`wm`) and upper (`wp`) face of packed cells
+/// `s .. m - s` from the primitive states `wv` (`m` per variable, neighbours `s` apart).
+#[inline(never)]
+fn half_steps<const N: usize, G: Gas<N>, L: Lim>(
+    gas: &G,
+    wv: &[f64],
+    wm: &mut [f64],
+    wp: &mut [f64],
+    m: usize,
+    s: usize,
+    hdt: f64,
+) {
+    assert!(wv.len() >= N * m && wm.len() >= N * m && wp.len() >= N * m && m > 2 * s);
+    for p in s..m - s {
+        // SAFETY: s <= p - s and p + s < m (the arrays hold N m values, asserted above).
+        let (a, b, c): ([f64; N], [f64; N], [f64; N]) =
+            unsafe { (get(wv, m, p - s), get(wv, m, p), get(wv, m, p + s)) };
+        let dw: [f64; N] = std::array::from_fn(|k| L::lim(b[k] - a[k], c[k] - b[k]));
+        let adv = gas.advection(&b, &dw);
+        let lo: [f64; N] = std::array::from_fn(|k| b[k] - 0.5 * dw[k] - hdt * adv[k]);
+        let hi: [f64; N] = std::array::from_fn(|k| b[k] + 0.5 * dw[k] - hdt * adv[k]);
+        let ok = gas.admissible_primitive(&lo) & gas.admissible_primitive(&hi);
+        // SAFETY: p < m.
+        unsafe {
+            put(wm, m, p, &pick(ok, &lo, &b));
+            put(wp, m, p, &pick(ok, &hi, &b));
+        }
+    }
+}
+
+/// The flux through the upper face of packed cells `s .. m - 2 s`: of the upper half-step
+/// state of the cell (`wp`) and the lower one of its neighbour (`wm`).
+#[inline(never)]
+fn face_fluxes<const N: usize, G: Gas<N>>(gas: &G, wp: &[f64], wm: &[f64], flux: &mut [f64], m: usize, s: usize) {
+    assert!(wp.len() >= N * m && wm.len() >= N * m && flux.len() >= N * m && m > 2 * s);
+    for p in s..m - 2 * s {
+        // SAFETY: p + s < m (the arrays hold N m values, asserted above).
+        unsafe {
+            let f = gas.flux(&get(wp, m, p), &get(wm, m, p + s));
+            put(flux, m, p, &f);
+        }
     }
 }
 
@@ -194,53 +272,54 @@ fn lines_lim<const N: usize, G: Gas<N>, L: Lim>(
         flux,
         bad,
     } = ws;
-    // Block offset (from the first line read) of packed cell p.
-    let at = |p: usize| if st == w { p } else { (p / w) * st + p % w };
-    let cons = |u: &[f64], p: usize| -> [f64; N] {
-        let g = at(p);
-        std::array::from_fn(|v| u[off[v] + g])
-    };
+    let (wv, wm, wp, flux, bad) = (
+        &mut wv[..N * m],
+        &mut wm[..N * m],
+        &mut wp[..N * m],
+        &mut flux[..N * m],
+        &mut bad[..m],
+    );
     // Packed lines: 0 .. nl. Updated: 3 .. nl - 3; checked by the guard: 2 .. nl - 2
     // (their fluxes: the upper faces of lines 1 .. nl - 2); half-step states: lines
-    // 1 .. nl - 1; primitive states: every line.
-    for p in 0..m {
-        put(wv, m, p, &gas.primitive(&cons(u, p)));
-    }
-    let hdt = 0.5 * dtdx;
-    for p in s..m - s {
-        let (a, b, c): ([f64; N], [f64; N], [f64; N]) = (get(wv, m, p - s), get(wv, m, p), get(wv, m, p + s));
-        let dw: [f64; N] = std::array::from_fn(|k| L::lim(b[k] - a[k], c[k] - b[k]));
-        let adv = gas.advection(&b, &dw);
-        let lo: [f64; N] = std::array::from_fn(|k| b[k] - 0.5 * dw[k] - hdt * adv[k]);
-        let hi: [f64; N] = std::array::from_fn(|k| b[k] + 0.5 * dw[k] - hdt * adv[k]);
-        let ok = gas.admissible_primitive(&lo) & gas.admissible_primitive(&hi);
-        put(wm, m, p, if ok { &lo } else { &b });
-        put(wp, m, p, if ok { &hi } else { &b });
-    }
-    for p in s..m - 2 * s {
-        let f = gas.flux(&get(wp, m, p), &get(wm, m, p + s));
-        put(flux, m, p, &f);
-    }
+    // 1 .. nl - 1; primitive states: every line. Every packed index below lies in 0 .. m
+    // and every block offset g in 0 .. last (lines 0 .. nl, lanes 0 .. w), which the
+    // assertions above and the slices' lengths make safe.
+    each_cell(w, st, 0, m, |p, g| {
+        // SAFETY: p < m, g < last, off[v] + last <= u.len().
+        unsafe {
+            let q: [f64; N] = std::array::from_fn(|v| *u.get_unchecked(off[v] + g));
+            put(wv, m, p, &gas.primitive(&q));
+        }
+    });
+    half_steps::<N, G, L>(gas, wv, wm, wp, m, s, 0.5 * dtdx);
+    face_fluxes::<N, G>(gas, wp, wm, flux, m, s);
     let mut any = false;
-    for p in 2 * s..m - 2 * s {
-        let q = cons(u, p);
-        let t: [f64; N] = std::array::from_fn(|k| q[k] - dtdx * (flux[k * m + p] - flux[k * m + p - s]));
-        let b = !gas.admissible(&t);
-        bad[p] = b;
-        any |= b;
-    }
+    each_cell(w, st, 2 * s, m - 2 * s, |p, g| {
+        // SAFETY: s <= p < m, g < last.
+        unsafe {
+            let (f, fm): ([f64; N], [f64; N]) = (get(flux, m, p), get(flux, m, p - s));
+            let t: [f64; N] = std::array::from_fn(|k| *u.get_unchecked(off[k] + g) - dtdx * (f[k] - fm[k]));
+            let b = !gas.admissible(&t);
+            *bad.get_unchecked_mut(p) = b;
+            any |= b;
+        }
+    });
     if any {
         for p in 2 * s..m - 3 * s {
             if bad[p] | bad[p + s] {
-                let f = gas.flux(&get(wv, m, p), &get(wv, m, p + s));
-                put(flux, m, p, &f);
+                // SAFETY: p + s < m.
+                unsafe {
+                    let f = gas.flux(&get(wv, m, p), &get(wv, m, p + s));
+                    put(flux, m, p, &f);
+                }
             }
         }
     }
-    for p in 3 * s..m - 3 * s {
-        let g = at(p);
-        for k in 0..N {
-            u[off[k] + g] -= dtdx * (flux[k * m + p] - flux[k * m + p - s]);
-        }
+    for k in 0..N {
+        let (fx, uv) = (&flux[k * m..(k + 1) * m], &mut u[off[k]..off[k] + last]);
+        each_cell(w, st, 3 * s, m - 3 * s, |p, g| {
+            // SAFETY: s <= p < m, g < last.
+            unsafe { *uv.get_unchecked_mut(g) -= dtdx * (fx.get_unchecked(p) - fx.get_unchecked(p - s)) };
+        });
     }
 }
