@@ -249,6 +249,10 @@ fn run(cmd: Cmd) -> Result<(), PlotError> {
             font::load_font(font_path.as_deref())?;
             for case in &cases {
                 let path = PathBuf::from(format!("{}{case}.png", output.display()));
+                if whole && !rows.iter().any(|r| r.case == *case && r.wall_s.is_some()) {
+                    println!("{case}: no whole-process times in the table, no figure");
+                    continue;
+                }
                 let peer = peers.iter().find(|p| p.case == *case);
                 figures::speed(&rows, case, peer, whole, &path, size)?;
                 wrote(&path);

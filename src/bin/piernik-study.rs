@@ -38,10 +38,10 @@ struct Cli {
     /// Folder for the CSV (and the runs, removed afterwards unless --keep).
     #[arg(long, default_value = "out/speed_error")]
     out: PathBuf,
-    /// Ranks per run.
+    /// Ranks per run (one: the binary started directly, without mpirun).
     #[arg(long, default_value_t = 1)]
     ranks: usize,
-    /// Largest resolution of the ladders (from 64, doubling; 3D cases from 32).
+    /// Largest resolution of the ladders (from 64, doubling; the 3D case: 32, 48, 64, 96).
     #[arg(long, default_value_t = 2048)]
     max_n: usize,
     /// The resolutions of the ladders, in place of the doubling ladder up to --max-n.
@@ -84,6 +84,10 @@ struct Cli {
     /// The time of the `--score-sedov` cube.
     #[arg(long)]
     time: Option<f64>,
+    /// With `--score-sedov`: print the parts of the L1 error from the cells within 0.5,
+    /// 0.8, 0.95, 1.05 and beyond 1.05 shock radii too (one line after the total).
+    #[arg(long)]
+    shells: bool,
 }
 
 const LIMITERS: [&str; 4] = ["vanleer", "minmod", "moncen", "superbee"];
@@ -196,9 +200,20 @@ const SEDOV_P0: f64 = 1e-5;
 /// Sedov–Taylor solution of E = 1, rho0 = 1, gamma 5/3 at time `t`, centred at the origin,
 /// the exact density averaged over 4^3 points per cell.
 fn sedov_l1(rho: &[f64], dims: [usize; 3], lo: [f64; 3], dx: f64, t: f64) -> f64 {
+    sedov_l1_shells(rho, dims, lo, dx, t).iter().sum()
+}
+
+/// The bounds of the shells of [`sedov_l1_shells`], in units of the shock radius.
+const SHELLS: [f64; 5] = [0.5, 0.8, 0.95, 1.05, f64::INFINITY];
+
+/// [`sedov_l1`] split by where the cells lie: their share of the L1 error from the cells whose
+/// centres lie within 0.5, 0.8, 0.95, 1.05 and beyond 1.05 shock radii (the hot centre, the
+/// interior, the inner shell, the shock, the ambient gas).
+fn sedov_l1_shells(rho: &[f64], dims: [usize; 3], lo: [f64; 3], dx: f64, t: f64) -> [f64; 5] {
     let st = SedovTaylor::new(5.0 / 3.0, 3);
+    let rs = st.shock_radius(1.0, 1.0, t);
     const S: usize = 4;
-    let mut sum = 0.0;
+    let mut sum = [0.0; 5];
     for k in 0..dims[2] {
         for j in 0..dims[1] {
             for i in 0..dims[0] {
@@ -209,11 +224,13 @@ fn sedov_l1(rho: &[f64], dims: [usize; 3], lo: [f64; 3], dx: f64, t: f64) -> f64
                     let r2: f64 = (0..3).map(|q| (lo[q] + (c[q] + x[q]) * dx).powi(2)).sum();
                     avg += st.state(1.0, 1.0, t, r2.sqrt())[0];
                 }
-                sum += (rho[(k * dims[1] + j) * dims[0] + i] - avg / (S * S * S) as f64).abs();
+                let rc: f64 = (0..3).map(|q| (lo[q] + (c[q] + 0.5) * dx).powi(2)).sum::<f64>().sqrt();
+                let shell = SHELLS.iter().position(|&b| rc < b * rs).unwrap_or(4);
+                sum[shell] += (rho[(k * dims[1] + j) * dims[0] + i] - avg / (S * S * S) as f64).abs();
             }
         }
     }
-    sum / rho.len() as f64
+    sum.map(|x| x / rho.len() as f64)
 }
 
 struct Row {
@@ -307,13 +324,19 @@ fn run_one(
     for _ in 0..cli.repeat.max(1) {
         let _ = std::fs::remove_dir_all(&dir);
         let session = SessionDir::new()?;
-        let mut c = Command::new("mpirun");
-        c.args(["--oversubscribe", "-n", &cli.ranks.to_string()])
-            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        // One rank runs as a user on a workstation starts it, without a launcher (a
+        // singleton: its whole-process time is the user's time to solution).
+        let mut c = if cli.ranks == 1 {
+            Command::new(bin)
+        } else {
+            let mut c = Command::new("mpirun");
+            c.args(["--oversubscribe", "-n", &cli.ranks.to_string()]).arg(bin);
+            c
+        };
+        c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
             .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
             .env("OMPI_MCA_orte_tmpdir_base", &session.0)
             .env("TMPDIR", &session.0)
-            .arg(bin)
             .arg(&file)
             .arg("-q")
             .arg("-o")
@@ -323,7 +346,9 @@ fn run_one(
             c.arg("--set").arg(s);
         }
         let t0 = std::time::Instant::now();
-        let o = c.output().map_err(|e| format!("cannot start mpirun: {e}"))?;
+        let o = c
+            .output()
+            .map_err(|e| format!("cannot start {}: {e}", c.get_program().to_string_lossy()))?;
         wall_best = wall_best.min(t0.elapsed().as_secs_f64());
         drop(session);
         if !o.status.success() {
@@ -496,7 +521,13 @@ fn main() {
             fail(format!("--score-sedov: {} values are not a cube", rho.len()));
         }
         let t = cli.time.expect("required by clap");
-        println!("{:.6e}", sedov_l1(&rho, [n; 3], [-0.5; 3], 1.0 / n as f64, t));
+        let parts = sedov_l1_shells(&rho, [n; 3], [-0.5; 3], 1.0 / n as f64, t);
+        println!("{:.6e}", parts.iter().sum::<f64>());
+        if cli.shells {
+            let names = ["r < 0.5 R", "0.5-0.8 R", "0.8-0.95 R", "0.95-1.05 R", "r > 1.05 R"];
+            let text: Vec<String> = names.iter().zip(parts).map(|(n, p)| format!("{n}: {p:.3e}")).collect();
+            println!("{}", text.join(", "));
+        }
         return;
     }
     if let Some(table) = &cli.from {
@@ -545,10 +576,14 @@ fn main() {
     let mut rows = vec![];
     for case in &cases {
         let ns: Vec<usize> = cli.ns.clone().unwrap_or_else(|| {
-            let n0 = if case == "sedov_3d" { 32 } else { 64 };
-            std::iter::successors(Some(n0), |n| Some(2 * n))
-                .take_while(|&n| n <= cli.max_n)
-                .collect()
+            if case == "sedov_3d" {
+                // 96^3 takes 5-15 s a run on one core; 128^3 four times that.
+                [32, 48, 64, 96].into_iter().filter(|&n| n <= cli.max_n).collect()
+            } else {
+                std::iter::successors(Some(64), |n| Some(2 * n))
+                    .take_while(|&n| n <= cli.max_n)
+                    .collect()
+            }
         });
         // HLLC is the flux of the gas fluids: the dust and MHD cases have none.
         let gas = matches!(case.as_str(), "sod" | "sedov_3d" | "sound_wave");

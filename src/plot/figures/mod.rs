@@ -179,6 +179,10 @@ fn padded_log(lo: f64, hi: f64) -> Range<f64> {
     if hi <= lo {
         return lo / 2.0..hi * 2.0;
     }
+    if hi / lo < 10.0 {
+        // Less than a decade: the enclosing decades, so that the axis has labelled ticks.
+        return 10f64.powf(lo.log10().floor())..10f64.powf(hi.log10().ceil());
+    }
     let f = (hi / lo).powf(0.05);
     lo / f..hi * f
 }
