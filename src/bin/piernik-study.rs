@@ -1,8 +1,9 @@
 //! Speed against error: runs ladders of resolutions of the solver's test problems with every
-//! flux limiter and two CFL numbers, measures each run's L1 error against the exact solution
-//! and its main-loop time, and writes the table as CSV (`piernik-plot speed` draws it).
+//! flux limiter, two CFL numbers and the chosen fluxes (`--fluxes rtvd,hllc`), measures each
+//! run's L1 error against the exact solution, its main-loop time and its whole-process time,
+//! and writes the table as CSV (`piernik-plot speed` draws it).
 //!
-//! Cases (1D, the shipped problem files with the keys below overridden):
+//! Cases (the shipped problem files with the keys below overridden):
 //! - `sod`: Sod's tube, gamma 1.4, on [-0.5, 0.5] to t = 0.25 (the set-up of Athena++'s
 //!   `athinput.sod`, see `ci/peer-athena-sod`); L1 of the density against the exact cell
 //!   averages.
@@ -15,12 +16,18 @@
 //! - `mhd_fast_wave`: the fast magnetosonic wave of the linear-wave test after one period;
 //!   root of the summed squares of the L1 errors of rho, v, p, By, Bz against the initial
 //!   state.
+//! - `sedov_2d`, `sedov_3d`: the Sedov–Taylor blast (E = 1 in the cells within 3.5 cells of
+//!   the centre, rho = 1, p = 1e-5, gamma 5/3) in 2D to t = 0.1 (N = 64 .. 512) and in 3D to
+//!   t = 0.05 (N = 32 .. 96); L1 of the density against the cylindrical or spherical
+//!   self-similar solution averaged over 4^2 or 4^3 points per cell (the set-up of
+//!   `ci/peer-athena-blast`).
 //!
 //! The time is the main loop without outputs (`wall_s - io_s` of summary.json), so that it
-//! compares with other codes' main-loop times. With `--peer TABLE` (another code's sod
-//! ladder, from `ci/peer-athena-sod`) the summary also gives the time this code needs to
-//! reach each of the peer's errors; that ratio is a side-by-side figure only when the table
-//! and this run were measured on the same machine in one session.
+//! compares with other codes' main-loop times, and the whole process (one rank is started
+//! without mpirun). With `--peer TABLE` (another code's ladder, from `ci/peer-athena-sod` or
+//! `ci/peer-athena-blast`, naming its case) the summary also gives the time this code needs
+//! to reach each of the peer's errors; that ratio is a side-by-side figure only when the
+//! table and this run were measured on the same machine in one session.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -76,14 +83,19 @@ struct Cli {
     /// Summarise this existing table (a speed_error.csv) instead of running.
     #[arg(long, value_name = "CSV")]
     from: Option<PathBuf>,
-    /// Print the sedov_3d case's L1 of another code's density cube instead of running: a
-    /// file of N^3 little-endian f64, x fastest, on [-0.5, 0.5]^3 at time `--time`
-    /// (`ci/peer-athena-blast` scores Athena++'s outputs with it).
+    /// Print the sedov_3d (or, with `--dims 2`, sedov_2d) case's L1 of another code's
+    /// density instead of running: a file of N^3 (N^2) little-endian f64, x fastest, on
+    /// [-0.5, 0.5]^3 (^2) at time `--time` (`ci/peer-athena-blast` scores Athena++'s outputs
+    /// with it).
     #[arg(long, value_name = "RAW", requires = "time")]
     score_sedov: Option<PathBuf>,
     /// The time of the `--score-sedov` cube.
     #[arg(long)]
     time: Option<f64>,
+    /// The dimensions of the `--score-sedov` data: 3 (a cube, spherical blast) or 2 (a
+    /// square, cylindrical blast).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dims: u8,
     /// With `--score-sedov`: print the parts of the L1 error from the cells within 0.5,
     /// 0.8, 0.95, 1.05 and beyond 1.05 shock radii too (one line after the total).
     #[arg(long)]
@@ -92,8 +104,9 @@ struct Cli {
 
 const LIMITERS: [&str; 4] = ["vanleer", "minmod", "moncen", "superbee"];
 const FLUXES: [&str; 2] = ["rtvd", "hllc"];
-const CASES: [&str; 6] = [
+const CASES: [&str; 7] = [
     "sod",
+    "sedov_2d",
     "sedov_3d",
     "dust_sine_smooth",
     "dust_sine_shock",
@@ -109,6 +122,16 @@ fn case_setup(case: &str, n: usize) -> (&'static str, Vec<String>) {
         "sedov_3d" => {
             sets[0] = format!("domain.n=[{n},{n},{n}]");
             "sedov_3d"
+        }
+        "sedov_2d" => {
+            sets[0] = format!("domain.n=[{n},{n}]");
+            sets.extend([
+                "domain.lo=[-0.5,-0.5]".to_string(),
+                "domain.hi=[0.5,0.5]".to_string(),
+                r#"domain.boundary=["outflow","outflow"]"#.to_string(),
+                format!("time.t_end={SEDOV_2D_T}"),
+            ]);
+            "sedov"
         }
         "sod" => {
             sets.extend([
@@ -163,7 +186,7 @@ fn error(case: &str, first: &Output, last: &Output) -> Result<f64, String> {
             let exact = averages(&|a, b| riemann_cell_average_exact(l, r, 1.4, 0.0, t, a, b).rho);
             mean_abs_diff(&rho, &exact)
         }
-        "sedov_3d" => {
+        "sedov_3d" | "sedov_2d" => {
             let rho = last.field("gas_density").map_err(e)?;
             sedov_l1(&rho, last.dims, last.lo, dx, t)
         }
@@ -196,9 +219,15 @@ fn error(case: &str, first: &Output, last: &Output) -> Result<f64, String> {
 /// cells of the centre, rho = 1, gamma 5/3, at every resolution).
 const SEDOV_P0: f64 = 1e-5;
 
-/// L1 of the density `rho` (cube of `dims` cells of size `dx` from `lo`) against the
-/// Sedov–Taylor solution of E = 1, rho0 = 1, gamma 5/3 at time `t`, centred at the origin,
-/// the exact density averaged over 4^3 points per cell.
+/// The end time of the 2D Sedov–Taylor case (the shipped sedov scene in 2D: E = 1 per unit
+/// length in the cells within 3.5 cells of the centre, rho = 1, p = 1e-5, gamma 5/3; the
+/// cylindrical blast's radius is then 0.33).
+const SEDOV_2D_T: f64 = 0.1;
+
+/// L1 of the density `rho` (square or cube of `dims` cells of size `dx` from `lo`; a square
+/// has `dims[2] == 1`) against the cylindrical or spherical Sedov–Taylor solution of E = 1,
+/// rho0 = 1, gamma 5/3 at time `t`, centred at the origin, the exact density averaged over
+/// 4^2 or 4^3 points per cell.
 fn sedov_l1(rho: &[f64], dims: [usize; 3], lo: [f64; 3], dx: f64, t: f64) -> f64 {
     sedov_l1_shells(rho, dims, lo, dx, t).iter().sum()
 }
@@ -210,23 +239,25 @@ const SHELLS: [f64; 5] = [0.5, 0.8, 0.95, 1.05, f64::INFINITY];
 /// centres lie within 0.5, 0.8, 0.95, 1.05 and beyond 1.05 shock radii (the hot centre, the
 /// interior, the inner shell, the shock, the ambient gas).
 fn sedov_l1_shells(rho: &[f64], dims: [usize; 3], lo: [f64; 3], dx: f64, t: f64) -> [f64; 5] {
-    let st = SedovTaylor::new(5.0 / 3.0, 3);
+    let nd = if dims[2] > 1 { 3 } else { 2 };
+    let st = SedovTaylor::new(5.0 / 3.0, nd as u32);
     let rs = st.shock_radius(1.0, 1.0, t);
     const S: usize = 4;
+    let sub = if nd == 3 { S * S * S } else { S * S };
     let mut sum = [0.0; 5];
     for k in 0..dims[2] {
         for j in 0..dims[1] {
             for i in 0..dims[0] {
                 let c = [i, j, k].map(|q| q as f64);
                 let mut avg = 0.0;
-                for (a, b, cc) in (0..S * S * S).map(|q| (q % S, (q / S) % S, q / (S * S))) {
+                for (a, b, cc) in (0..sub).map(|q| (q % S, (q / S) % S, q / (S * S))) {
                     let x = [a, b, cc].map(|o| (o as f64 + 0.5) / S as f64);
-                    let r2: f64 = (0..3).map(|q| (lo[q] + (c[q] + x[q]) * dx).powi(2)).sum();
+                    let r2: f64 = (0..nd).map(|q| (lo[q] + (c[q] + x[q]) * dx).powi(2)).sum();
                     avg += st.state(1.0, 1.0, t, r2.sqrt())[0];
                 }
-                let rc: f64 = (0..3).map(|q| (lo[q] + (c[q] + 0.5) * dx).powi(2)).sum::<f64>().sqrt();
+                let rc: f64 = (0..nd).map(|q| (lo[q] + (c[q] + 0.5) * dx).powi(2)).sum::<f64>().sqrt();
                 let shell = SHELLS.iter().position(|&b| rc < b * rs).unwrap_or(4);
-                sum[shell] += (rho[(k * dims[1] + j) * dims[0] + i] - avg / (S * S * S) as f64).abs();
+                sum[shell] += (rho[(k * dims[1] + j) * dims[0] + i] - avg / sub as f64).abs();
             }
         }
     }
@@ -516,12 +547,23 @@ fn main() {
             .chunks_exact(8)
             .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
             .collect();
-        let n = (rho.len() as f64).cbrt().round() as usize;
-        if n * n * n != rho.len() || bytes.len() % 8 != 0 {
-            fail(format!("--score-sedov: {} values are not a cube", rho.len()));
+        let three = cli.dims == 3;
+        let n = if three {
+            (rho.len() as f64).cbrt()
+        } else {
+            (rho.len() as f64).sqrt()
+        }
+        .round() as usize;
+        if n.pow(cli.dims as u32) != rho.len() || bytes.len() % 8 != 0 {
+            fail(format!(
+                "--score-sedov: {} values are not a {}",
+                rho.len(),
+                if three { "cube" } else { "square" }
+            ));
         }
         let t = cli.time.expect("required by clap");
-        let parts = sedov_l1_shells(&rho, [n; 3], [-0.5; 3], 1.0 / n as f64, t);
+        let dims = if three { [n; 3] } else { [n, n, 1] };
+        let parts = sedov_l1_shells(&rho, dims, [-0.5; 3], 1.0 / n as f64, t);
         println!("{:.6e}", parts.iter().sum::<f64>());
         if cli.shells {
             let names = ["r < 0.5 R", "0.5-0.8 R", "0.8-0.95 R", "0.95-1.05 R", "r > 1.05 R"];
@@ -579,6 +621,8 @@ fn main() {
             if case == "sedov_3d" {
                 // 96^3 takes 5-15 s a run on one core; 128^3 four times that.
                 [32, 48, 64, 96].into_iter().filter(|&n| n <= cli.max_n).collect()
+            } else if case == "sedov_2d" {
+                [64, 128, 256, 512].into_iter().filter(|&n| n <= cli.max_n).collect()
             } else {
                 std::iter::successors(Some(64), |n| Some(2 * n))
                     .take_while(|&n| n <= cli.max_n)
@@ -586,7 +630,7 @@ fn main() {
             }
         });
         // HLLC is the flux of the gas fluids: the dust and MHD cases have none.
-        let gas = matches!(case.as_str(), "sod" | "sedov_3d" | "sound_wave");
+        let gas = matches!(case.as_str(), "sod" | "sedov_2d" | "sedov_3d" | "sound_wave");
         for &flux in fluxes.iter().filter(|&&f| gas || f == "rtvd") {
             for &lim in &limiters {
                 for &cfl in &cli.cfls {
