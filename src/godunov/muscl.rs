@@ -4,7 +4,7 @@
 //! of the two states at each face, the conservative update, and a positivity guard.
 
 use super::riemann::{hllc_adiabatic, hllc_isothermal};
-use crate::rtvd::{Lim, Limiter, Lines, MinmodL, MoncenL, SuperbeeL, VanLeerL};
+use crate::rtvd::{each_cell, Lim, Limiter, Lines, MinmodL, MoncenL, SuperbeeL, VanLeerL};
 
 /// A gas fluid as the MUSCL–Hancock kernel sees it: `N` variables in sweep order
 /// (density, normal and transverse momenta, and total energy for the adiabatic gas; the
@@ -144,25 +144,6 @@ pub fn godunov_lines<const N: usize, G: Gas<N>>(
         Limiter::Minmod => lines_lim::<N, G, MinmodL>(gas, u, vstride, vars, lines, dtdx, ws),
         Limiter::Moncen => lines_lim::<N, G, MoncenL>(gas, u, vstride, vars, lines, dtdx, ws),
         Limiter::Superbee => lines_lim::<N, G, SuperbeeL>(gas, u, vstride, vars, lines, dtdx, ws),
-    }
-}
-
-/// Calls `f(p, g)` for packed cells `lo .. hi` (whole lines of `w` lanes), `g` being the
-/// cell's offset in the block array from the first line read; lines back to back
-/// (`stride == w`) are walked as one run. No division in the loop.
-#[inline(always)]
-fn each_cell(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usize, usize)) {
-    if stride == w {
-        for p in lo..hi {
-            f(p, p);
-        }
-    } else {
-        for li in lo / w..hi / w {
-            let (pb, gb) = (li * w, li * stride);
-            for q in 0..w {
-                f(pb + q, gb + q);
-            }
-        }
     }
 }
 

@@ -255,9 +255,10 @@ pub fn rtvd_lines<const N: usize, E: LineFlux<N>>(
 
 /// Calls `f(p, g)` for packed cells `lo .. hi` (multiples of `w`: whole lines), `g` being
 /// the cell's offset in the block array from the first line read. Lines that lie back to
-/// back (`stride == w`) are walked as one contiguous run.
+/// back (`stride == w`) are walked as one contiguous run. No division in the loop (the
+/// HLLC sweeps walk their lines with it too).
 #[inline(always)]
-fn each_cell(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usize, usize)) {
+pub(crate) fn each_cell(w: usize, stride: usize, lo: usize, hi: usize, mut f: impl FnMut(usize, usize)) {
     if stride == w {
         for p in lo..hi {
             f(p, p);

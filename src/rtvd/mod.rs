@@ -37,6 +37,7 @@ mod limiter;
 mod tests;
 
 pub use flux::{freezing, Adiabatic, Dust, Ionized, Isothermal, LineFlux};
+pub(crate) use kernel::each_cell;
 pub use kernel::{rtvd_lines, Workspace};
 pub use limiter::Limiter;
 pub(crate) use limiter::{Lim, MinmodL, MoncenL, SuperbeeL, VanLeerL};
