@@ -739,7 +739,7 @@ fn mhd_tables_and_fluids_must_match() {
         &["reflecting faces are not available with [mhd]"],
     );
     reject_file_sets(
-        "HLLD sweeps in two dimensions",
+        "unsplit HLLD beyond its Courant limit",
         MHD,
         &[
             "domain.n=[16,16]",
@@ -747,8 +747,9 @@ fn mhd_tables_and_fluids_must_match() {
             "domain.hi=[1,1]",
             "domain.boundary=[\"periodic\",\"periodic\"]",
             "mhd.flux=\"hlld\"",
+            "time.cfl=0.8",
         ],
-        &["mhd.flux = \"hlld\" is for one-dimensional runs", "mhd.flux = \"rtvd\""],
+        &["time.cfl = 0.8", "unsplit step", "time.cfl <= 0.5"],
     );
     reject_file_sets(
         "unknown [mhd] flux",

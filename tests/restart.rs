@@ -201,6 +201,27 @@ fn mhd_restart_is_bitwise_on_any_rank_count() {
 }
 
 #[test]
+fn unsplit_hlld_restart_is_bitwise_on_any_rank_count() {
+    restart_matrix(
+        "orszag_tang 64^2 unsplit hlld",
+        &problem("orszag_tang"),
+        "orszag_tang",
+        &[
+            "domain.n=[64,64]",
+            "time.t_end=0.2",
+            "time.cfl=0.4",
+            "output.dt=0.05",
+            "output.checkpoint_dt=0.05",
+            "mhd.flux=\"hlld\"",
+        ],
+        4,
+        0,
+        &[(2, "[1,2]"), (1, "[1,1]"), (4, "[2,2]")],
+        false,
+    );
+}
+
+#[test]
 fn particle_restart_with_sticking_is_bitwise_on_any_rank_count() {
     for mode in ["radius", "cell"] {
         let m = format!("particles.sticking.mode=\"{mode}\"");

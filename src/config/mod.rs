@@ -229,6 +229,24 @@ impl Config {
         self.domain.n.len()
     }
 
+    /// Whether the ionized fluid and the field take the unsplit step (`mhd.flux = "hlld"`
+    /// with more than one dimension of more than one cell); in one dimension HLLD runs in
+    /// the split sweeps.
+    pub fn unsplit_mhd(&self) -> bool {
+        let active = self.domain.n.iter().filter(|&&n| n > 1).count();
+        self.mhd.as_ref().is_some_and(|m| m.flux == MhdFlux::Hlld) && active > 1
+    }
+
+    /// The largest Courant number the scheme is stable at: 0.5 for the unsplit step
+    /// (Stone & Gardiner 2009), 1 for the split sweeps.
+    pub fn courant_limit(&self) -> f64 {
+        if self.unsplit_mhd() {
+            0.5
+        } else {
+            1.0
+        }
+    }
+
     /// Per-dimension, per-face boundary kinds, padded to 3 dimensions (unused ones periodic).
     pub fn boundaries(&self) -> [[Boundary; 2]; 3] {
         let mut b = [[Boundary::Periodic; 2]; 3];

@@ -235,14 +235,13 @@ impl Config {
                 "domain.boundary: reflecting faces are not available with [mhd] in this version; use \"periodic\" or \"outflow\"",
             );
         }
-        if let Some(m) = &self.mhd {
-            let active = self.domain.n.iter().filter(|&&n| n > 1).count();
-            if m.flux == MhdFlux::Hlld && active > 1 {
-                return input_err(format!(
-                    "mhd.flux = \"hlld\" is for one-dimensional runs (domain.n = {:?} has {active} dimensions of more than one cell): in two and three dimensions the HLLD sweeps with the constrained-transport field steps lose the pressure's positivity (Orszag-Tang vortex); use mhd.flux = \"rtvd\" (the default)",
-                    self.domain.n
-                ));
-            }
+        if self.unsplit_mhd() && self.time.cfl > self.courant_limit() {
+            return input_err(format!(
+                "time.cfl = {}: with mhd.flux = \"hlld\" in two and three dimensions the ionized fluid takes the unsplit step, stable up to Courant number {}; set time.cfl <= {} (0.4 is usual)",
+                self.time.cfl,
+                self.courant_limit(),
+                self.courant_limit()
+            ));
         }
         if self.scheme.flux == GasFlux::Hllc
             && !self

@@ -91,7 +91,9 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
     let out_every = sim.setup.cfg.output.every;
     let ck_dt = sim.setup.cfg.output.checkpoint_dt;
     let cfl = sim.setup.cfg.time.cfl;
-    let cfl_max = sim.setup.cfg.time.cfl_max;
+    // The stability limit of the scheme caps time.cfl_max (its default, 1, is the split
+    // sweeps').
+    let cfl_max = sim.setup.cfg.time.cfl_max.min(sim.setup.cfg.courant_limit());
     let max_retries = sim.setup.cfg.time.max_retries;
     let ncells = sim.setup.dom.ncells();
     let restarted = sim.run.restarted;

@@ -1,7 +1,9 @@
 //! The operator order of one step: the split fluid sweeps x-y-z on even steps and z-y-x on
 //! odd ones, with a magnetic field the constrained-transport field step after (before) each
 //! fluid sweep, the particles' opening and closing halves around them, and the ghost
-//! exchanges each operator needs, overlapped with work where the data allow.
+//! exchanges each operator needs, overlapped with work where the data allow. With unsplit
+//! HLLD (2D and 3D) the ionized fluid and the field take one unsplit step instead, and the
+//! other fluids their split sweeps.
 
 use std::time::Instant;
 
@@ -39,7 +41,9 @@ impl Sim<'_> {
         } else {
             [2, 1, 0]
         };
-        if self.setup.fluids.mhd.is_some() {
+        if self.setup.unsplit_mhd() {
+            self.unsplit_mhd_step(order, dt);
+        } else if self.setup.fluids.mhd.is_some() {
             self.mhd_ops(order, dt);
         } else {
             self.gas_sweeps(order, dt);
@@ -94,6 +98,91 @@ impl Sim<'_> {
             }
             self.exchange_s += t0.elapsed().as_secs_f64();
             self.floor_field_changes();
+        }
+    }
+
+    /// The step of a scene with a magnetic field and unsplit HLLD (2D and 3D): the ionized
+    /// fluid and the field by one unsplit step ([`crate::mhd::unsplit`]) after the ghosts of
+    /// every variable to the full depth, edges and corners included; then the upper faces of
+    /// each block's last cells brought up to date and the floors applied, as after a split
+    /// field step; then the other fluids' sweeps along the directions of `order`.
+    fn unsplit_mhd_step(&mut self, order: [usize; 3], dt: f64) {
+        let t0 = Instant::now();
+        self.fill_all_ghosts();
+        let t1 = Instant::now();
+        let (dom, bv) = (&self.setup.dom, self.setup.fluids.mhd.unwrap());
+        let gas = self
+            .setup
+            .fluids
+            .list
+            .iter()
+            .find(|f| f.kind == FluidKind::Ionized)
+            .expect("[mhd] has an ionized fluid");
+        let par = crate::mhd::unsplit::UnsplitPar {
+            active: dom.active,
+            dx: dom.dx,
+            gamma: gas.gamma,
+            limiter: self.setup.cfg.scheme.limiter(),
+            floors: crate::mhd::unsplit::HalfStepFloors {
+                density: gas.density_floor,
+                pressure: gas.pressure_floor,
+            },
+        };
+        for b in self.blocks.iter_mut() {
+            crate::mhd::unsplit::unsplit_step(&b.geom, &par, &mut b.u, gas.var0, bv, dt, &mut self.unsplit_work);
+        }
+        let t2 = Instant::now();
+        for e in 0..3 {
+            self.exch
+                .exchange_vars(self.comm, e, false, &mut self.blocks, bv..bv + 3, 1, &self.signs[e]);
+        }
+        self.floor_field_changes();
+        // The time of the unsplit step shared among the active directions.
+        let dom = &self.setup.dom;
+        let nact = dom.active.iter().filter(|&&a| a).count() as f64;
+        for d in (0..3).filter(|&d| dom.active[d]) {
+            self.sweep_s[d] += (t2 - t1).as_secs_f64() / nact;
+        }
+        self.exchange_s += (t1 - t0).as_secs_f64() + t2.elapsed().as_secs_f64();
+        // The other fluids (neutral gas, dust): split sweeps, the first direction's ghosts
+        // current from the fill above.
+        let others: SmallVec<[usize; 4]> = (0..self.setup.fluids.list.len())
+            .filter(|&fi| self.setup.fluids.list[fi].kind != FluidKind::Ionized)
+            .collect();
+        if others.is_empty() {
+            return;
+        }
+        let dirs: SmallVec<[usize; 3]> = order.into_iter().filter(|&d| self.setup.dom.active[d]).collect();
+        for (i, &d) in dirs.iter().enumerate() {
+            let t0 = Instant::now();
+            if i > 0 {
+                self.exch
+                    .exchange_vars(self.comm, d, false, &mut self.blocks, 0..bv, NG, &self.signs[d]);
+            }
+            let t1 = Instant::now();
+            let (setup, lim) = (&self.setup, self.setup.cfg.scheme.limiter());
+            for b in self.blocks.iter_mut() {
+                for &fi in &others {
+                    let fl = &setup.fluids.list[fi];
+                    let (fc, work) = (&mut self.floors[fi], &mut self.work);
+                    sweep_block(
+                        &setup.dom,
+                        b,
+                        fl,
+                        d,
+                        dt,
+                        lim,
+                        work,
+                        fc,
+                        None,
+                        Part::All,
+                        &mut || {},
+                        false,
+                    );
+                }
+            }
+            self.exchange_s += (t1 - t0).as_secs_f64();
+            self.sweep_s[d] += t1.elapsed().as_secs_f64();
         }
     }
 

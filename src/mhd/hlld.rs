@@ -21,7 +21,7 @@ use crate::rtvd::{Limiter, Lines};
 
 /// Primitive state along a sweep: density, normal velocity, the two transverse velocities,
 /// thermal pressure, normal field, the two transverse field components.
-type Prim = [f64; 8];
+pub(crate) type Prim = [f64; 8];
 
 /// Scratch of the sweeps, sized once for the largest set of lines and reused.
 #[derive(Debug, Default, Clone)]
@@ -38,7 +38,7 @@ pub struct HlldWork {
 /// The fluid's conserved variables (density, normal and transverse momenta, total energy
 /// with the magnetic energy of the field `w[5..8]`) of the primitive state `w`.
 #[inline(always)]
-fn conserved(w: &Prim, gamma: f64) -> [f64; 5] {
+pub(crate) fn conserved(w: &Prim, gamma: f64) -> [f64; 5] {
     let [rho, u, v, z, p, bn, b1, b2] = *w;
     let e = p / (gamma - 1.0) + 0.5 * rho * (u * u + v * v + z * z) + 0.5 * (bn * bn + b1 * b1 + b2 * b2);
     [rho, rho * u, rho * v, rho * z, e]
@@ -47,7 +47,7 @@ fn conserved(w: &Prim, gamma: f64) -> [f64; 5] {
 /// The primitive state of the fluid's conserved variables `q` in the field `b` (the inverse
 /// of [`conserved`]).
 #[inline(always)]
-fn primitive(q: &[f64; 5], b: [f64; 3], gamma: f64) -> Prim {
+pub(crate) fn primitive(q: &[f64; 5], b: [f64; 3], gamma: f64) -> Prim {
     let [rho, mn, m1, m2, e] = *q;
     let [bn, b1, b2] = b;
     let ir = 1.0 / rho;
@@ -84,21 +84,56 @@ fn fast_speed(w: &Prim, gamma: f64) -> f64 {
 
 /// The HLLD flux of the fluid variables between the states `l` and `r` (their normal field
 /// replaced by `bn`).
+#[inline(always)]
 pub fn hlld_flux(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> [f64; 5] {
+    let f = hlld_flux_mhd(l, r, bn, gamma);
+    [f[0], f[1], f[2], f[3], f[4]]
+}
+
+/// Conserved variables of the fluid and the two transverse field components.
+type Cons = [f64; 7];
+
+#[inline(always)]
+fn sel(c: bool, a: f64, b: f64) -> f64 {
+    if c {
+        a
+    } else {
+        b
+    }
+}
+
+/// The HLLD flux between the states `l` and `r` (their normal field replaced by `bn`) of
+/// the fluid variables and of the two transverse field components: density, normal and
+/// transverse momenta, total energy, then B_t1 and B_t2, whose fluxes
+/// B_t v_n - B_n v_t are the electric fields on the face that the unsplit step's
+/// constrained transport ([`crate::mhd::unsplit`]) takes to the cell edges.
+///
+/// Every state of the fan is computed and the face's one selected, without branches, so
+/// that a loop over faces vectorises; the states not selected may hold infinities or NaNs
+/// of degenerate fans, which the selection drops.
+#[inline(always)]
+pub fn hlld_flux_mhd(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> Cons {
     let (mut l, mut r) = (*l, *r);
     l[5] = bn;
     r[5] = bn;
-    let (cl, cr) = (conserved(&l, gamma), conserved(&r, gamma));
-    let (fl, fr) = (flux_of(&l, &cl), flux_of(&r, &cr));
+    let with_field = |c: [f64; 5], w: &Prim| -> Cons { [c[0], c[1], c[2], c[3], c[4], w[6], w[7]] };
+    let flux_field = |f: [f64; 5], w: &Prim| -> Cons {
+        [
+            f[0],
+            f[1],
+            f[2],
+            f[3],
+            f[4],
+            w[6] * w[1] - bn * w[2],
+            w[7] * w[1] - bn * w[3],
+        ]
+    };
+    let (cl5, cr5) = (conserved(&l, gamma), conserved(&r, gamma));
+    let (fl, fr) = (flux_field(flux_of(&l, &cl5), &l), flux_field(flux_of(&r, &cr5), &r));
+    let (cl, cr) = (with_field(cl5, &l), with_field(cr5, &r));
     let cmax = fast_speed(&l, gamma).max(fast_speed(&r, gamma));
     let sl = l[1].min(r[1]) - cmax;
     let sr = l[1].max(r[1]) + cmax;
-    if sl >= 0.0 {
-        return fl;
-    }
-    if sr <= 0.0 {
-        return fr;
-    }
     let bx2 = bn * bn;
     let pt = |w: &Prim| w[4] + 0.5 * (bx2 + w[6] * w[6] + w[7] * w[7]);
     let (ptl, ptr) = (pt(&l), pt(&r));
@@ -108,56 +143,70 @@ pub fn hlld_flux(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> [f64; 5] {
     let pts = (sdr * r[0] * ptl - sdl * l[0] * ptr + l[0] * r[0] * sdr * sdl * (r[1] - l[1])) / den;
     // The state between the fast wave of speed `s` and the Alfvén wave on one side:
     // (rho, v1, v2, b1, b2, e, v.B).
-    let star = |w: &Prim, c: &[f64; 5], s: f64, sd: f64| -> [f64; 7] {
+    let star = |w: &Prim, c: &Cons, s: f64, sd: f64| -> [f64; 7] {
         let rs = w[0] * sd / (s - sm);
         let d = w[0] * sd * (s - sm) - bx2;
-        let (vs, zs, b1s, b2s) = if d.abs() < 1e-8 * pts {
-            (w[2], w[3], w[6], w[7])
-        } else {
-            let a = bn * (sm - w[1]) / d;
-            let f = (w[0] * sd * sd - bx2) / d;
-            (w[2] - w[6] * a, w[3] - w[7] * a, w[6] * f, w[7] * f)
-        };
+        // A degenerate fan (the fast and Alfvén waves together): the transverse state
+        // does not change across the fast wave.
+        let degenerate = d.abs() < 1e-8 * pts;
+        let a = bn * (sm - w[1]) / d;
+        let f = (w[0] * sd * sd - bx2) / d;
+        let vs = sel(degenerate, w[2], w[2] - w[6] * a);
+        let zs = sel(degenerate, w[3], w[3] - w[7] * a);
+        let b1s = sel(degenerate, w[6], w[6] * f);
+        let b2s = sel(degenerate, w[7], w[7] * f);
         let vb = w[1] * bn + w[2] * w[6] + w[3] * w[7];
         let vbs = sm * bn + vs * b1s + zs * b2s;
         let es = (sd * c[4] - pt(w) * w[1] + pts * sm + bn * (vb - vbs)) / (s - sm);
         [rs, vs, zs, b1s, b2s, es, vbs]
     };
     let (stl, str_) = (star(&l, &cl, sl, sdl), star(&r, &cr, sr, sdr));
-    let cons = |st: &[f64; 7], v: f64, z: f64, e: f64| [st[0], st[0] * sm, st[0] * v, st[0] * z, e];
-    let ul_s = cons(&stl, stl[1], stl[2], stl[5]);
-    let ur_s = cons(&str_, str_[1], str_[2], str_[5]);
-    let add = |f: &[f64; 5], s: f64, a: &[f64; 5], b: &[f64; 5]| -> [f64; 5] {
-        std::array::from_fn(|k| f[k] + s * (a[k] - b[k]))
+    let cons = |st: &[f64; 7], v: f64, z: f64, e: f64, b1: f64, b2: f64| -> Cons {
+        [st[0], st[0] * sm, st[0] * v, st[0] * z, e, b1, b2]
+    };
+    let ul_s = cons(&stl, stl[1], stl[2], stl[5], stl[3], stl[4]);
+    let ur_s = cons(&str_, str_[1], str_[2], str_[5], str_[3], str_[4]);
+    // Written out (not `array::from_fn`), so that it is inlined into the loops over faces.
+    let add = |f: &Cons, s: f64, a: &Cons, b: &Cons| -> Cons {
+        let g = |k: usize| f[k] + s * (a[k] - b[k]);
+        [g(0), g(1), g(2), g(3), g(4), g(5), g(6)]
     };
     let fl_s = add(&fl, sl, &ul_s, &cl);
     let fr_s = add(&fr, sr, &ur_s, &cr);
     let (sql, sqr) = (stl[0].sqrt(), str_[0].sqrt());
     let (sls, srs) = (sm - bn.abs() / sql, sm + bn.abs() / sqr);
-    if sls >= 0.0 {
-        return fl_s;
-    }
-    if srs <= 0.0 {
-        return fr_s;
-    }
-    if 0.5 * bx2 < 1e-12 * pts {
-        // No rotational waves: the two starred states meet at the contact.
-        return if sm >= 0.0 { fl_s } else { fr_s };
-    }
-    let sg = if bn >= 0.0 { 1.0 } else { -1.0 };
+    let sg = sel(bn >= 0.0, 1.0, -1.0);
     let is = 1.0 / (sql + sqr);
     let vss = (sql * stl[1] + sqr * str_[1] + (str_[3] - stl[3]) * sg) * is;
     let zss = (sql * stl[2] + sqr * str_[2] + (str_[4] - stl[4]) * sg) * is;
     let b1ss = (sql * str_[3] + sqr * stl[3] + sql * sqr * (str_[1] - stl[1]) * sg) * is;
     let b2ss = (sql * str_[4] + sqr * stl[4] + sql * sqr * (str_[2] - stl[2]) * sg) * is;
     let vbss = sm * bn + vss * b1ss + zss * b2ss;
-    if sm >= 0.0 {
-        let e = stl[5] - sql * (stl[6] - vbss) * sg;
-        add(&fl_s, sls, &cons(&stl, vss, zss, e), &ul_s)
-    } else {
-        let e = str_[5] + sqr * (str_[6] - vbss) * sg;
-        add(&fr_s, srs, &cons(&str_, vss, zss, e), &ur_s)
-    }
+    let left = sm >= 0.0;
+    let fl_ss = add(
+        &fl_s,
+        sls,
+        &cons(&stl, vss, zss, stl[5] - sql * (stl[6] - vbss) * sg, b1ss, b2ss),
+        &ul_s,
+    );
+    let fr_ss = add(
+        &fr_s,
+        srs,
+        &cons(&str_, vss, zss, str_[5] + sqr * (str_[6] - vbss) * sg, b1ss, b2ss),
+        &ur_s,
+    );
+    // Without rotational waves the two starred states meet at the contact.
+    let no_rot = 0.5 * bx2 < 1e-12 * pts;
+    let (fan_l, fan_r, star_l, star_r) = (sl >= 0.0, sr <= 0.0, sls >= 0.0, srs <= 0.0);
+    let pick = |k: usize| {
+        let inner = sel(no_rot, sel(left, fl_s[k], fr_s[k]), sel(left, fl_ss[k], fr_ss[k]));
+        sel(
+            fan_l,
+            fl[k],
+            sel(fan_r, fr[k], sel(star_l, fl_s[k], sel(star_r, fr_s[k], inner))),
+        )
+    };
+    [pick(0), pick(1), pick(2), pick(3), pick(4), pick(5), pick(6)]
 }
 
 /// Advances lines `lines.l0 .. lines.l1` of the block array `u` (the ionized fluid's

@@ -1,12 +1,14 @@
 //! Magnetohydrodynamics: the face-centred magnetic field and its constrained transport.
 //!
-//! Owns the staggered field, the CT update, the HLLD sweep and the MHD wave solutions. A
+//! Owns the staggered field, the CT update, the HLLD sweep, the unsplit HLLD step of 2D
+//! and 3D and the MHD wave solutions. A
 //! kernel layer: no MPI, no files (ghost faces are filled by the exchange, which the driver
 //! calls); it imports the mesh and the RTVD kernel's line sets and limiters, never the sweeps
 //! or anything above.
 
 pub mod ct;
 pub mod hlld;
+pub mod unsplit;
 pub mod waves;
 
 use crate::mesh::BlockGeom;

@@ -37,6 +37,12 @@ pub struct Setup {
 }
 
 impl Setup {
+    /// Whether the ionized fluid and the field take the unsplit step
+    /// ([`Config::unsplit_mhd`]).
+    pub fn unsplit_mhd(&self) -> bool {
+        self.cfg.unsplit_mhd()
+    }
+
     /// Resolves and checks a scene for `nranks` ranks; relative file names in the scene are
     /// taken from `base_dir` (the problem file's folder). No file is written.
     pub fn new(cfg: Config, nranks: usize, base_dir: &Path) -> Result<Setup, RunError> {
@@ -130,7 +136,11 @@ impl Setup {
             s += "  gas        MUSCL-Hancock sweeps with the HLLC flux, PLM of the primitive variables (scheme.flux = \"hllc\")\n";
         }
         if self.fluids.list.iter().any(|f| f.solver == Solver::Hlld) {
-            s += "  ionized    MUSCL-Hancock sweeps with the HLLD flux (mhd.flux = \"hlld\")\n";
+            s += if self.unsplit_mhd() {
+                "  ionized    unsplit VL2 step with the HLLD flux and upwind corner EMFs (mhd.flux = \"hlld\")\n"
+            } else {
+                "  ionized    MUSCL-Hancock sweeps with the HLLD flux (mhd.flux = \"hlld\")\n"
+            };
         }
         for f in &self.fluids.list {
             s += &format!("fluid        {} ({:?}", f.name, f.kind);
