@@ -1,7 +1,7 @@
 //! The speed-against-error study (`piernik-study`) and its figure (`piernik-plot speed`):
 //! a short ladder of Sod and the MHD fast wave runs, its errors against the exact solutions
 //! (falling with resolution, at the values the solver tests measure), the table and the
-//! figures; bad arguments refused.
+//! figures; the Brio–Wu tube against a fine run; bad arguments refused.
 
 mod common;
 use common::tmp;
@@ -107,6 +107,99 @@ fn short_ladder_table_and_figures() {
             png.display()
         );
     }
+}
+
+/// A case without an exact solution (Brio–Wu): the fine run written by `--write-reference`,
+/// the RTVD and HLLD ladders scored against it, and `--score` of another density.
+#[test]
+fn brio_wu_against_a_fine_run() {
+    let d = tmp();
+    let fine = d.path().join("bw512.bin");
+    let o = study()
+        .args([
+            "--cases",
+            "brio_wu",
+            "--ns",
+            "512",
+            "--fluxes",
+            "hlld",
+            "--limiters",
+            "moncen",
+        ])
+        .args(["--cfls", "0.8", "--repeat", "1", "--write-reference"])
+        .arg(&fine)
+        .arg("--out")
+        .arg(d.path().join("ref"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::metadata(&fine).unwrap().len(), 512 * 8);
+    let reference = format!("brio_wu={}", fine.display());
+    let out = d.path().join("report");
+    let o = study()
+        .args([
+            "--cases",
+            "brio_wu",
+            "--ns",
+            "64,128",
+            "--fluxes",
+            "rtvd,hllc,hlld",
+            "--limiters",
+        ])
+        .args([
+            "vanleer",
+            "--cfls",
+            "0.8",
+            "--repeat",
+            "1",
+            "--reference",
+            &reference,
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("speed_error.csv")).unwrap();
+    let l1 = |flux: &str, n: &str| -> f64 {
+        let r: Vec<&str> = text
+            .lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|r| r[0] == "brio_wu" && r[1] == flux && r[4] == n)
+            .unwrap_or_else(|| panic!("no row {flux} {n}: {text}"))
+            .clone();
+        r[8].parse().unwrap()
+    };
+    // RTVD and HLLD (not HLLC, the gas fluids' flux): 2 fluxes x 2 resolutions.
+    assert_eq!(text.lines().count(), 5, "{text}");
+    for flux in ["rtvd", "hlld"] {
+        let (e64, e128) = (l1(flux, "64"), l1(flux, "128"));
+        assert!(e128 < e64 && e64 < 5e-2 && e128 > 1e-3, "{flux}: {e64} -> {e128}");
+    }
+    // --score: the fine run against itself, and a density the reference does not cover.
+    let score = |raw: &std::path::Path| {
+        study()
+            .args(["--cases", "brio_wu", "--reference", &reference, "--score"])
+            .arg(raw)
+            .output()
+            .unwrap()
+    };
+    let o = score(&fine);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim().parse::<f64>().unwrap(), 0.0);
+    let odd = d.path().join("odd.bin");
+    std::fs::write(&odd, [0u8; 8 * 300]).unwrap();
+    let o = score(&odd);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("must be a multiple of N"));
+    // Without a reference the case is refused.
+    let o = study()
+        .args(["--cases", "brio_wu", "--out"])
+        .arg(d.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("give --reference brio_wu=RAW"));
 }
 
 #[test]

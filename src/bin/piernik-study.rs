@@ -21,13 +21,31 @@
 //!   t = 0.05 (N = 32 .. 96); L1 of the density against the cylindrical or spherical
 //!   self-similar solution averaged over 4^2 or 4^3 points per cell (the set-up of
 //!   `ci/peer-athena-blast`).
+//! - `shu_osher`: the shipped Shu–Osher shock–entropy wave interaction (Mach 3, gamma 1.4, on
+//!   [-5, 5] to t = 1.8; N = 200 .. 3200); no exact solution: L1 of the density against a
+//!   fine run (`--reference shu_osher=RAW`) averaged over the fine cells of each cell (the
+//!   set-up of `ci/peer-athena-shu-osher`).
+//! - `brio_wu`: the shipped Brio–Wu MHD tube (gamma 2, Bx = 0.75, (rho, p, By) = (1, 1, 1) |
+//!   (0.125, 0.1, -1) at x = 0.5 on [0, 1], t = 0.1; N = 128 .. 2048), RTVD and, with
+//!   `--fluxes hlld`, the HLLD sweeps; L1 of the density against a fine run
+//!   (`--reference brio_wu=RAW`), averaged as for `shu_osher`.
+//! - `orszag_tang`: the shipped Orszag–Tang vortex (gamma 5/3, periodic [0, 1]^2, t = 0.5;
+//!   N^2 = 128^2 .. 512^2; RTVD, the only MHD flux in 2D); L1 of the density against a fine
+//!   run (`--reference orszag_tang=RAW`, N_ref^2 values) averaged over the (N_ref/N)^2 fine
+//!   cells of each cell (the set-up of `ci/peer-athena-mhd`).
+//!
+//! A reference (`--reference CASE=RAW`) is a file of N_ref (in 2D N_ref^2) little-endian f64
+//! densities, x fastest, on the case's domain at its end time, with N_ref a multiple of each
+//! N; `--write-reference RAW` writes one from a run of this code and `--score RAW` scores
+//! another code's density against it (the peer scripts use both).
 //!
 //! The time is the main loop without outputs (`wall_s - io_s` of summary.json), so that it
 //! compares with other codes' main-loop times, and the whole process (one rank is started
-//! without mpirun). With `--peer TABLE` (another code's ladder, from `ci/peer-athena-sod` or
-//! `ci/peer-athena-blast`, naming its case) the summary also gives the time this code needs
-//! to reach each of the peer's errors; that ratio is a side-by-side figure only when the
-//! table and this run were measured on the same machine in one session.
+//! without mpirun). With `--peer TABLE` (another code's ladder, from `ci/peer-athena-sod`,
+//! `ci/peer-athena-blast`, `ci/peer-athena-shu-osher` or `ci/peer-athena-mhd`, naming its
+//! case) the summary also gives the time this code needs to reach each of the peer's errors;
+//! that ratio is a side-by-side figure only when the table and this run were measured on the
+//! same machine in one session.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -48,13 +66,15 @@ struct Cli {
     /// Ranks per run (one: the binary started directly, without mpirun).
     #[arg(long, default_value_t = 1)]
     ranks: usize,
-    /// Largest resolution of the ladders (from 64, doubling; the 3D case: 32, 48, 64, 96).
-    #[arg(long, default_value_t = 2048)]
-    max_n: usize,
+    /// Largest resolution of the ladders (default: the doubling ladders from 64 to 2048,
+    /// the cases with ladders of their own, listed above, all of theirs).
+    #[arg(long)]
+    max_n: Option<usize>,
     /// The resolutions of the ladders, in place of the doubling ladder up to --max-n.
     #[arg(long, value_delimiter = ',')]
     ns: Option<Vec<usize>>,
-    /// Fluxes of the gas sweeps to run (`scheme.flux`): rtvd, hllc.
+    /// Fluxes to run: rtvd, hllc (`scheme.flux`, the gas cases), hlld (`mhd.flux`, the 1D
+    /// MHD case brio_wu); each case runs those of them it takes.
     #[arg(long, value_delimiter = ',', default_value = "rtvd")]
     fluxes: Vec<String>,
     /// Limiters to run (default all four).
@@ -63,8 +83,9 @@ struct Cli {
     /// Courant numbers to run.
     #[arg(long, value_delimiter = ',', default_values_t = [0.5, 0.8])]
     cfls: Vec<f64>,
-    /// Cases to run (default all): sod, dust_sine_smooth, dust_sine_shock, sound_wave,
-    /// mhd_fast_wave.
+    /// Cases to run (default all with an exact solution, and those with a --reference):
+    /// sod, sedov_2d, sedov_3d, dust_sine_smooth, dust_sine_shock, sound_wave, mhd_fast_wave,
+    /// shu_osher, brio_wu, orszag_tang.
     #[arg(long, value_delimiter = ',')]
     cases: Option<Vec<String>>,
     /// Repeats of each run; the fastest is kept (the error is the same).
@@ -76,8 +97,9 @@ struct Cli {
     /// The piernik-mpi binary (default: next to this one).
     #[arg(long)]
     bin: Option<PathBuf>,
-    /// Other codes' ladders (`n,main_loop_s,wall_s,l1`, from `ci/peer-athena-sod` or
-    /// `ci/peer-athena-blast`) to compare the case each names with.
+    /// Other codes' ladders (`n,main_loop_s,wall_s,l1`, from `ci/peer-athena-sod`,
+    /// `ci/peer-athena-blast`, `ci/peer-athena-shu-osher` or `ci/peer-athena-mhd`) to
+    /// compare the case each names with.
     #[arg(long, value_name = "CSV")]
     peer: Vec<PathBuf>,
     /// Summarise this existing table (a speed_error.csv) instead of running.
@@ -100,11 +122,25 @@ struct Cli {
     /// 0.8, 0.95, 1.05 and beyond 1.05 shock radii too (one line after the total).
     #[arg(long)]
     shells: bool,
+    /// The fine run a case without an exact solution (shu_osher, brio_wu, orszag_tang) is
+    /// scored against: CASE=RAW, RAW a file of N_ref (2D: N_ref^2) little-endian f64
+    /// densities, x fastest, with N_ref a multiple of every N of the ladder.
+    #[arg(long, value_name = "CASE=RAW")]
+    reference: Vec<String>,
+    /// Write the final density of the run (one case, N, flux, limiter and CFL number; its
+    /// L1 is not computed) to RAW, in the format of `--reference`, instead of a table.
+    #[arg(long, value_name = "RAW")]
+    write_reference: Option<PathBuf>,
+    /// Print the L1 error of another code's density RAW (the format of `--reference`, at
+    /// any N dividing N_ref) against the `--reference` of the one case of `--cases`,
+    /// instead of running.
+    #[arg(long, value_name = "RAW")]
+    score: Option<PathBuf>,
 }
 
 const LIMITERS: [&str; 4] = ["vanleer", "minmod", "moncen", "superbee"];
-const FLUXES: [&str; 2] = ["rtvd", "hllc"];
-const CASES: [&str; 7] = [
+const FLUXES: [&str; 3] = ["rtvd", "hllc", "hlld"];
+const CASES: [&str; 10] = [
     "sod",
     "sedov_2d",
     "sedov_3d",
@@ -112,7 +148,27 @@ const CASES: [&str; 7] = [
     "dust_sine_shock",
     "sound_wave",
     "mhd_fast_wave",
+    "shu_osher",
+    "brio_wu",
+    "orszag_tang",
 ];
+/// The cases scored against a fine run (`--reference`), with their dimensions.
+const REFERENCE_CASES: [(&str, usize); 3] = [("shu_osher", 1), ("brio_wu", 1), ("orszag_tang", 2)];
+
+/// The dimensions of a case scored against a fine run (None for the others).
+fn reference_dims(case: &str) -> Option<usize> {
+    REFERENCE_CASES.iter().find(|c| c.0 == case).map(|c| c.1)
+}
+
+/// The fluxes a case runs with: HLLC is the gas fluids' flux, HLLD the ionized fluid's in
+/// one dimension; RTVD runs everywhere.
+fn case_takes(case: &str, flux: &str) -> bool {
+    match flux {
+        "hllc" => matches!(case, "sod" | "sedov_2d" | "sedov_3d" | "sound_wave" | "shu_osher"),
+        "hlld" => case == "brio_wu",
+        _ => true,
+    }
+}
 
 /// The problem file and overrides of a case at resolution `n`.
 fn case_setup(case: &str, n: usize) -> (&'static str, Vec<String>) {
@@ -157,17 +213,80 @@ fn case_setup(case: &str, n: usize) -> (&'static str, Vec<String>) {
             sets.extend(["time.t_end=0.5".to_string(), "problem.wave=\"fast\"".to_string()]);
             "mhd_linear_wave"
         }
+        // The shipped scenes as they are.
+        "shu_osher" => "shu_osher",
+        "brio_wu" => "brio_wu",
+        "orszag_tang" => {
+            sets[0] = format!("domain.n=[{n},{n}]");
+            "orszag_tang"
+        }
         _ => unreachable!(),
     };
     (problem, sets)
+}
+
+/// The L1 error of the density `rho` (`dims` cells, 1D or 2D) against the fine run `fine`
+/// (N_ref or N_ref^2 values) averaged over the fine cells of each cell.
+fn reference_l1(rho: &[f64], dims: [usize; 3], fine: &[f64], nd: usize) -> Result<f64, String> {
+    let nf = if nd == 2 {
+        (fine.len() as f64).sqrt().round() as usize
+    } else {
+        fine.len()
+    };
+    let n = dims[0];
+    let shape_ok = if nd == 2 {
+        nf * nf == fine.len() && dims[1] == n && dims[2] == 1
+    } else {
+        dims[1] == 1 && dims[2] == 1
+    };
+    if !shape_ok || n == 0 || nf % n != 0 || rho.len() != n.pow(nd as u32) {
+        return Err(format!(
+            "the reference ({} values, N_ref {nf}) does not cover the {}D run of N = {n} \
+             (N_ref must be a multiple of N)",
+            fine.len(),
+            nd
+        ));
+    }
+    let r = nf / n;
+    let mut sum = 0.0;
+    for j in 0..if nd == 2 { n } else { 1 } {
+        for i in 0..n {
+            let mut avg = 0.0;
+            for b in 0..if nd == 2 { r } else { 1 } {
+                for a in 0..r {
+                    avg += fine[(j * r + b) * nf + i * r + a];
+                }
+            }
+            let cells = if nd == 2 { r * r } else { r };
+            sum += (rho[j * n + i] - avg / cells as f64).abs();
+        }
+    }
+    Ok(sum / rho.len() as f64)
+}
+
+/// Reads a file of little-endian f64 (a `--reference` or `--score` density).
+fn read_raw(path: &Path) -> Result<Vec<f64>, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("'{}': {e}", path.display()))?;
+    if bytes.is_empty() || bytes.len() % 8 != 0 {
+        return Err(format!(
+            "'{}': not a file of f64 values ({} bytes)",
+            path.display(),
+            bytes.len()
+        ));
+    }
+    Ok(bytes
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+        .collect())
 }
 
 fn mean_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() / a.len() as f64
 }
 
-/// The L1 error of a case's final output `last` (initial output `first`).
-fn error(case: &str, first: &Output, last: &Output) -> Result<f64, String> {
+/// The L1 error of a case's final output `last` (initial output `first`; `fine` the
+/// reference of a case scored against a fine run).
+fn error(case: &str, first: &Output, last: &Output, fine: Option<&[f64]>) -> Result<f64, String> {
     let e = |x: piernik_mpi::plot::PlotError| x.to_string();
     let n = last.dims[0];
     let (lo, hi) = (last.lo[0], last.hi[0]);
@@ -210,6 +329,12 @@ fn error(case: &str, first: &Output, last: &Output) -> Result<f64, String> {
                 s += mean_abs_diff(&last.field(name).map_err(e)?, &first.field(name).map_err(e)?).powi(2);
             }
             s.sqrt()
+        }
+        "shu_osher" | "brio_wu" | "orszag_tang" => {
+            let fine =
+                fine.ok_or_else(|| format!("case {case} is scored against a fine run: give --reference {case}=RAW"))?;
+            let nd = reference_dims(case).expect("a reference case");
+            reference_l1(&last.field("gas_density").map_err(e)?, last.dims, fine, nd)?
         }
         _ => unreachable!(),
     })
@@ -328,13 +453,18 @@ fn run_one(
     cli: &Cli,
     bin: &Path,
     root: &Path,
-    case: &str,
+    (case, fine): (&str, Option<&[f64]>),
     (flux, lim): (&'static str, &'static str),
     cfl: f64,
     n: usize,
 ) -> Result<Row, String> {
     let (problem, mut sets) = case_setup(case, n);
-    sets.push(format!("scheme.flux=\"{flux}\""));
+    // HLLD is the ionized fluid's flux (mhd.flux); the gas sweeps keep their own.
+    if flux == "hlld" {
+        sets.push("mhd.flux=\"hlld\"".to_string());
+    } else {
+        sets.push(format!("scheme.flux=\"{flux}\""));
+    }
     sets.push(format!("scheme.limiter=\"{lim}\""));
     sets.push(format!("time.cfl={cfl}"));
     let mut file = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -405,7 +535,14 @@ fn run_one(
     files.sort();
     let open = |p: &Path| Output::open(p).map_err(|e| e.to_string());
     let (first, last) = (open(&files[0])?, open(files.last().unwrap())?);
-    let l1 = error(case, &first, &last)?;
+    let l1 = if let Some(raw) = &cli.write_reference {
+        let rho = last.field("gas_density").map_err(|e| e.to_string())?;
+        let bytes: Vec<u8> = rho.iter().flat_map(|x| x.to_le_bytes()).collect();
+        std::fs::write(raw, bytes).map_err(|e| format!("cannot write '{}': {e}", raw.display()))?;
+        f64::NAN
+    } else {
+        error(case, &first, &last, fine)?
+    };
     let (time_s, steps) = best.unwrap();
     Ok(Row {
         case: case.to_string(),
@@ -572,6 +709,41 @@ fn main() {
         }
         return;
     }
+    // The fine runs of the cases scored against one (CASE=RAW).
+    let mut references: Vec<(&'static str, Vec<f64>)> = vec![];
+    for r in &cli.reference {
+        let (case, raw) = r
+            .split_once('=')
+            .unwrap_or_else(|| fail(format!("--reference '{r}': give CASE=RAW")));
+        let case = REFERENCE_CASES
+            .iter()
+            .map(|c| c.0)
+            .find(|c| *c == case)
+            .unwrap_or_else(|| fail(format!("--reference: '{case}' is not a case scored against a fine run")));
+        let rho = read_raw(Path::new(raw)).unwrap_or_else(|e| fail(format!("--reference: {e}")));
+        references.push((case, rho));
+    }
+    let fine_of = |case: &str| references.iter().find(|r| r.0 == case).map(|r| r.1.as_slice());
+    if let Some(raw) = &cli.score {
+        let case = match cli.cases.as_deref() {
+            Some([c]) if reference_dims(c).is_some() => c.as_str(),
+            _ => fail("--score: give the one case it is scored on (--cases shu_osher, brio_wu or orszag_tang)".into()),
+        };
+        let fine = fine_of(case).unwrap_or_else(|| fail(format!("--score: give --reference {case}=RAW")));
+        let rho = read_raw(raw).unwrap_or_else(|e| fail(format!("--score: {e}")));
+        let nd = reference_dims(case).expect("a reference case");
+        let n = if nd == 2 {
+            (rho.len() as f64).sqrt().round() as usize
+        } else {
+            rho.len()
+        };
+        let dims = if nd == 2 { [n, n, 1] } else { [n, 1, 1] };
+        match reference_l1(&rho, dims, fine, nd) {
+            Ok(l1) => println!("{l1:.6e}"),
+            Err(e) => fail(format!("--score: {e}")),
+        }
+        return;
+    }
     if let Some(table) = &cli.from {
         let mut rows = vec![];
         let mut cases: Vec<String> = vec![];
@@ -598,12 +770,21 @@ fn main() {
         .bin
         .clone()
         .unwrap_or_else(|| std::env::current_exe().expect("own path").with_file_name("piernik-mpi"));
-    let cases: Vec<String> = cli
-        .cases
-        .clone()
-        .unwrap_or_else(|| CASES.iter().map(|s| s.to_string()).collect());
+    // By default every case with an exact solution, and those with a fine run given.
+    let cases: Vec<String> = cli.cases.clone().unwrap_or_else(|| {
+        CASES
+            .iter()
+            .filter(|c| reference_dims(c).is_none() || fine_of(c).is_some())
+            .map(|s| s.to_string())
+            .collect()
+    });
     for c in &cases {
         pick(&CASES, c, "--cases");
+        if reference_dims(c).is_some() && fine_of(c).is_none() && cli.write_reference.is_none() {
+            fail(format!(
+                "case {c} is scored against a fine run: give --reference {c}=RAW"
+            ));
+        }
     }
     let fluxes: Vec<&'static str> = cli.fluxes.iter().map(|f| pick(&FLUXES, f, "--fluxes")).collect();
     let limiters: Vec<&'static str> = match &cli.limiters {
@@ -618,24 +799,35 @@ fn main() {
     let mut rows = vec![];
     for case in &cases {
         let ns: Vec<usize> = cli.ns.clone().unwrap_or_else(|| {
-            if case == "sedov_3d" {
+            let own: &[usize] = match case.as_str() {
                 // 96^3 takes 5-15 s a run on one core; 128^3 four times that.
-                [32, 48, 64, 96].into_iter().filter(|&n| n <= cli.max_n).collect()
-            } else if case == "sedov_2d" {
-                [64, 128, 256, 512].into_iter().filter(|&n| n <= cli.max_n).collect()
-            } else {
-                std::iter::successors(Some(64), |n| Some(2 * n))
-                    .take_while(|&n| n <= cli.max_n)
-                    .collect()
-            }
+                "sedov_3d" => &[32, 48, 64, 96],
+                "sedov_2d" => &[64, 128, 256, 512],
+                "shu_osher" => &[200, 400, 800, 1600, 3200],
+                "brio_wu" => &[128, 256, 512, 1024, 2048],
+                // 512^2 takes about 40 s a run on one core.
+                "orszag_tang" => &[128, 256, 512],
+                _ => {
+                    return std::iter::successors(Some(64), |n| Some(2 * n))
+                        .take_while(|&n| n <= cli.max_n.unwrap_or(2048))
+                        .collect()
+                }
+            };
+            own.iter()
+                .copied()
+                .filter(|&n| cli.max_n.is_none_or(|m| n <= m))
+                .collect()
         });
-        // HLLC is the flux of the gas fluids: the dust and MHD cases have none.
-        let gas = matches!(case.as_str(), "sod" | "sedov_2d" | "sedov_3d" | "sound_wave");
-        for &flux in fluxes.iter().filter(|&&f| gas || f == "rtvd") {
+        if cli.write_reference.is_some()
+            && (cases.len(), ns.len(), fluxes.len(), limiters.len(), cli.cfls.len()) != (1, 1, 1, 1, 1)
+        {
+            fail("--write-reference: give one case, N, flux, limiter and CFL number (--cases, --ns, --fluxes, --limiters, --cfls)".into());
+        }
+        for &flux in fluxes.iter().filter(|&&f| case_takes(case, f)) {
             for &lim in &limiters {
                 for &cfl in &cli.cfls {
                     for &n in &ns {
-                        match run_one(&cli, &bin, &root, case, (flux, lim), cfl, n) {
+                        match run_one(&cli, &bin, &root, (case, fine_of(case)), (flux, lim), cfl, n) {
                             Ok(r) => {
                                 println!(
                                     "{:<17} {:<14} cfl {:.1} N {:>5}: L1 {:.3e} in {:.4} s, whole {:.4} s ({} steps)",
@@ -659,6 +851,13 @@ fn main() {
                 }
             }
         }
+    }
+    if let Some(raw) = &cli.write_reference {
+        if !cli.keep {
+            let _ = std::fs::remove_dir_all(&root);
+        }
+        println!("reference: {}", raw.display());
+        return;
     }
     let mut csv = format!("{SPEED_HEADER}\n");
     for r in &rows {
