@@ -10,20 +10,17 @@ use crate::config::FluidKind;
 use crate::fluid::{Block, Fluid, Solver, EN, MX, RHO};
 use crate::godunov::{godunov_lines, AdiabaticGas, GodunovWork, IsothermalGas};
 use crate::mesh::{BlockGeom, Domain};
-use crate::mhd::hlld::{hlld_lines, HlldWork};
 use crate::rtvd::{rtvd_lines, Adiabatic, Dust, Ionized, Isothermal, Limiter, Lines, Workspace};
 use smallvec::SmallVec;
 use std::ops::Range;
 
-/// Scratch space of the sweeps: the RTVD kernel's, the HLLC and the HLLD sweeps'.
+/// Scratch space of the sweeps: the RTVD kernel's and the HLLC sweeps'.
 #[derive(Debug, Default, Clone)]
 pub struct SweepWork {
     /// Scratch of the RTVD kernel.
     pub rtvd: Workspace,
     /// Scratch of the HLLC sweeps of the gas fluids.
     pub godunov: GodunovWork,
-    /// Scratch of the HLLD sweeps of the ionized fluid.
-    pub hlld: HlldWork,
 }
 
 /// Floors applied during a sweep, per fluid (density, pressure).
@@ -170,18 +167,11 @@ pub fn sweep_block(
             };
             let bc = bcen.expect("the ionized fluid needs the cell-centred field");
             let avars = [d, (d + 1) % 3, (d + 2) % 3];
-            if fl.solver == Solver::Hlld {
-                let gamma = fl.gamma;
-                for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
-                    s.run_with(b, lines, |u, len, work| {
-                        hlld_lines(gamma, limiter, u, len, vars, lines, dtdx, &mut work.hlld, bc, avars)
-                    })
-                })
-            } else {
-                for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
-                    s.run(&e, b, vars, lines, Some((bc, avars)))
-                })
-            }
+            // With mhd.flux = "hlld" the ionized fluid takes the unsplit step instead.
+            debug_assert!(fl.solver != Solver::Hlld, "HLLD runs in the unsplit step");
+            for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
+                s.run(&e, b, vars, lines, Some((bc, avars)))
+            })
         }
     }
 }

@@ -297,6 +297,28 @@ fn mhd_blast_3d_mixed_faces() {
     );
 }
 
+/// The unsplit HLLD step (`mhd.flux = "hlld"`) in 3D with outflow faces along y, the floors
+/// firing: every pass of the step reads three ghost layers, edges and corners included.
+#[test]
+fn unsplit_hlld_blast_3d_mixed_faces() {
+    matrix(
+        "unsplit hlld mhd blast 3-D 16^3 periodic x, outflow y, periodic z",
+        "mhd_blast",
+        &[
+            "domain.n=[16,16,16]",
+            "domain.lo=[-0.5,-0.5,-0.5]",
+            "domain.hi=[0.5,0.5,0.5]",
+            r#"domain.boundary=["periodic","outflow","periodic"]"#,
+            "problem.beta=0.0251",
+            "time.t_end=0.2",
+            "time.cfl=0.4",
+            "output.dt=0.05",
+            "mhd.flux=\"hlld\"",
+        ],
+        L3D,
+    );
+}
+
 /// The HLLC sweeps (`scheme.flux = "hllc"`): the positivity guard decides a face's flux from
 /// the cells on both sides, so the cells beyond a block's or tile's end are checked too.
 #[test]

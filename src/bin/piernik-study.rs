@@ -27,10 +27,12 @@
 //!   set-up of `ci/peer-athena-shu-osher`).
 //! - `brio_wu`: the shipped Brio–Wu MHD tube (gamma 2, Bx = 0.75, (rho, p, By) = (1, 1, 1) |
 //!   (0.125, 0.1, -1) at x = 0.5 on [0, 1], t = 0.1; N = 128 .. 2048), RTVD and, with
-//!   `--fluxes hlld`, the HLLD sweeps; L1 of the density against a fine run
+//!   `--fluxes hlld`, the unsplit HLLD step; L1 of the density against a fine run
 //!   (`--reference brio_wu=RAW`), averaged as for `shu_osher`.
 //! - `orszag_tang`: the shipped Orszag–Tang vortex (gamma 5/3, periodic [0, 1]^2, t = 0.5;
-//!   N^2 = 128^2 .. 512^2; RTVD, the only MHD flux in 2D); L1 of the density against a fine
+//!   N^2 = 128^2 .. 512^2; RTVD and, with `--fluxes hlld`, the unsplit HLLD step, which runs
+//!   at CFL numbers up to 0.5 only: larger ones of `--cfls` are skipped for it); L1 of the
+//!   density against a fine
 //!   run (`--reference orszag_tang=RAW`, N_ref^2 values) averaged over the (N_ref/N)^2 fine
 //!   cells of each cell (the set-up of `ci/peer-athena-mhd`).
 //!
@@ -73,8 +75,8 @@ struct Cli {
     /// The resolutions of the ladders, in place of the doubling ladder up to --max-n.
     #[arg(long, value_delimiter = ',')]
     ns: Option<Vec<usize>>,
-    /// Fluxes to run: rtvd, hllc (`scheme.flux`, the gas cases), hlld (`mhd.flux`, the 1D
-    /// MHD case brio_wu); each case runs those of them it takes.
+    /// Fluxes to run: rtvd, hllc (`scheme.flux`, the gas cases), hlld (`mhd.flux`, the MHD
+    /// cases brio_wu and orszag_tang); each case runs those of them it takes.
     #[arg(long, value_delimiter = ',', default_value = "rtvd")]
     fluxes: Vec<String>,
     /// Limiters to run (default all four).
@@ -160,14 +162,20 @@ fn reference_dims(case: &str) -> Option<usize> {
     REFERENCE_CASES.iter().find(|c| c.0 == case).map(|c| c.1)
 }
 
-/// The fluxes a case runs with: HLLC is the gas fluids' flux, HLLD the ionized fluid's in
-/// one dimension; RTVD runs everywhere.
+/// The fluxes a case runs with: HLLC is the gas fluids' flux, HLLD the ionized fluid's;
+/// RTVD runs everywhere.
 fn case_takes(case: &str, flux: &str) -> bool {
     match flux {
         "hllc" => matches!(case, "sod" | "sedov_2d" | "sedov_3d" | "sound_wave" | "shu_osher"),
-        "hlld" => case == "brio_wu",
+        "hlld" => matches!(case, "brio_wu" | "orszag_tang"),
         _ => true,
     }
+}
+
+/// Whether the scheme of `flux` runs at Courant number `cfl` in `case`: the unsplit HLLD
+/// step of 2D up to 0.5.
+fn cfl_allowed(case: &str, flux: &str, cfl: f64) -> bool {
+    !(flux == "hlld" && case == "orszag_tang" && cfl > 0.5)
 }
 
 /// The problem file and overrides of a case at resolution `n`.
@@ -825,7 +833,7 @@ fn main() {
         }
         for &flux in fluxes.iter().filter(|&&f| case_takes(case, f)) {
             for &lim in &limiters {
-                for &cfl in &cli.cfls {
+                for &cfl in cli.cfls.iter().filter(|&&c| cfl_allowed(case, flux, c)) {
                     for &n in &ns {
                         match run_one(&cli, &bin, &root, (case, fine_of(case)), (flux, lim), cfl, n) {
                             Ok(r) => {

@@ -229,18 +229,16 @@ impl Config {
         self.domain.n.len()
     }
 
-    /// Whether the ionized fluid and the field take the unsplit step (`mhd.flux = "hlld"`
-    /// with more than one dimension of more than one cell); in one dimension HLLD runs in
-    /// the split sweeps.
+    /// Whether the ionized fluid and the field take the unsplit step (`mhd.flux = "hlld"`).
     pub fn unsplit_mhd(&self) -> bool {
-        let active = self.domain.n.iter().filter(|&&n| n > 1).count();
-        self.mhd.as_ref().is_some_and(|m| m.flux == MhdFlux::Hlld) && active > 1
+        self.mhd.as_ref().is_some_and(|m| m.flux == MhdFlux::Hlld)
     }
 
-    /// The largest Courant number the scheme is stable at: 0.5 for the unsplit step
-    /// (Stone & Gardiner 2009), 1 for the split sweeps.
+    /// The largest Courant number the scheme is stable at: 0.5 for the unsplit step in 2D
+    /// and 3D (Stone & Gardiner 2009), 1 for it in 1D and for the split sweeps.
     pub fn courant_limit(&self) -> f64 {
-        if self.unsplit_mhd() {
+        let active = self.domain.n.iter().filter(|&&n| n > 1).count();
+        if self.unsplit_mhd() && active > 1 {
             0.5
         } else {
             1.0

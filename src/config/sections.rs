@@ -297,7 +297,7 @@ pub enum MhdFlux {
     /// The RTVD kernel, the fast speed as freezing speed (the default).
     #[default]
     Rtvd,
-    /// MUSCL–Hancock with the HLLD Riemann solver (the `mhd::hlld` module).
+    /// The unsplit VL2 step with the HLLD Riemann solver (`mhd::unsplit`, `mhd::hlld`).
     Hlld,
 }
 

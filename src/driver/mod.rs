@@ -63,7 +63,7 @@ pub struct Sim<'c> {
     /// Scratch of the field steps: cell-centred field, CT work.
     bcen: Vec<f64>,
     ct_work: crate::mhd::ct::CtWork,
-    /// Scratch of the unsplit step of the ionized fluid (2D and 3D HLLD).
+    /// Scratch of the unsplit step of the ionized fluid (HLLD).
     unsplit_work: crate::mhd::unsplit::UnsplitWork,
     /// Ghost layers the particle kernel reaches (the gas the closing kick reads): the fill
     /// before that kick goes this deep only, cheaper than a full fill.

@@ -1,9 +1,9 @@
 //! The operator order of one step: the split fluid sweeps x-y-z on even steps and z-y-x on
 //! odd ones, with a magnetic field the constrained-transport field step after (before) each
 //! fluid sweep, the particles' opening and closing halves around them, and the ghost
-//! exchanges each operator needs, overlapped with work where the data allow. With unsplit
-//! HLLD (2D and 3D) the ionized fluid and the field take one unsplit step instead, and the
-//! other fluids their split sweeps.
+//! exchanges each operator needs, overlapped with work where the data allow. With HLLD
+//! (`mhd.flux = "hlld"`) the ionized fluid and the field take one unsplit step instead, and
+//! the other fluids their split sweeps.
 
 use std::time::Instant;
 
@@ -101,7 +101,7 @@ impl Sim<'_> {
         }
     }
 
-    /// The step of a scene with a magnetic field and unsplit HLLD (2D and 3D): the ionized
+    /// The step of a scene with a magnetic field and HLLD (`mhd.flux = "hlld"`): the ionized
     /// fluid and the field by one unsplit step ([`crate::mhd::unsplit`]) after the ghosts of
     /// every variable to the full depth, edges and corners included; then the upper faces of
     /// each block's last cells brought up to date and the floors applied, as after a split

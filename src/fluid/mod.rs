@@ -50,7 +50,7 @@ pub enum Solver {
     Rtvd,
     /// MUSCL–Hancock with the HLLC flux (a gas fluid with `scheme.flux = "hllc"`).
     Hllc,
-    /// MUSCL–Hancock with the HLLD flux (the ionized fluid with `mhd.flux = "hlld"`).
+    /// The unsplit VL2 step with HLLD fluxes (the ionized fluid with `mhd.flux = "hlld"`).
     Hlld,
 }
 

@@ -1,39 +1,15 @@
-//! The HLLD interface flux (Miyoshi & Kusano 2005, J. Comput. Phys. 208, 315) for the
-//! ionized fluid's sweeps: `[mhd] flux = "hlld"`, in place of the RTVD kernel.
+//! The HLLD interface flux (Miyoshi & Kusano 2005, J. Comput. Phys. 208, 315) of the ionized
+//! fluid and its field, for the unsplit step of `[mhd] flux = "hlld"` ([`crate::mhd::unsplit`]).
 //!
 //! The RTVD kernel's relaxation has one freezing speed (the fast speed) for every wave, a
 //! Rusanov-class dissipation that smears the rotational discontinuities and slow shocks over
 //! 8-12 cells. HLLD resolves the five-wave fan (fast, Alfvén/rotational, contact) of the
 //! Riemann problem at each face, so that an isolated contact or rotational discontinuity is
 //! held exactly at first order.
-//!
-//! The sweep stays a step of the split scheme: the field is held at its cell-centred value
-//! during the fluid sweep and advanced by the constrained-transport steps
-//! ([`crate::mhd::ct`]). Of the HLLD fluxes only those of density, momentum and total energy
-//! are used. One sweep is a MUSCL–Hancock step: primitive variables (and the field)
-//! reconstructed piecewise linearly with the scheme's limiter, both face states of each cell
-//! advanced by half a step with the flux difference across the cell (the field fixed), then
-//! the HLLD flux of the two states at each face, with the normal field the mean of the two.
-//! A cell whose half-step face states would not have positive density and pressure uses its
-//! own state on both faces (first order).
-
-use crate::rtvd::{Limiter, Lines};
 
 /// Primitive state along a sweep: density, normal velocity, the two transverse velocities,
 /// thermal pressure, normal field, the two transverse field components.
 pub(crate) type Prim = [f64; 8];
-
-/// Scratch of the sweeps, sized once for the largest set of lines and reused.
-#[derive(Debug, Default, Clone)]
-pub struct HlldWork {
-    /// Primitive state of the packed cells (8 per cell, variable-major).
-    w: Vec<f64>,
-    /// Half-step state at the lower (`wm`) and upper (`wp`) face of each packed cell.
-    wm: Vec<f64>,
-    wp: Vec<f64>,
-    /// Flux of the 5 fluid variables through the upper face of each packed cell.
-    flux: Vec<f64>,
-}
 
 /// The fluid's conserved variables (density, normal and transverse momenta, total energy
 /// with the magnetic energy of the field `w[5..8]`) of the primitive state `w`.
@@ -207,97 +183,6 @@ pub fn hlld_flux_mhd(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> Cons {
         )
     };
     [pick(0), pick(1), pick(2), pick(3), pick(4), pick(5), pick(6)]
-}
-
-/// Advances lines `lines.l0 .. lines.l1` of the block array `u` (the ionized fluid's
-/// variables `vars` in sweep order, `vstride` apart) by one MUSCL–Hancock step of `dt`
-/// (`dtdx = dt / dx`) with HLLD fluxes, in place. `bc` is the cell-centred field (same
-/// layout), `bvars` its normal and transverse components. The two lines beyond each end are
-/// read, not written (the lines are packed from three beyond, as in the RTVD kernel).
-#[allow(clippy::too_many_arguments)]
-pub fn hlld_lines(
-    gamma: f64,
-    limiter: Limiter,
-    u: &mut [f64],
-    vstride: usize,
-    vars: &[usize; 5],
-    lines: &Lines,
-    dtdx: f64,
-    ws: &mut HlldWork,
-    bc: &[f64],
-    bvars: [usize; 3],
-) {
-    const EXT: usize = 3;
-    assert!(lines.l0 >= EXT && lines.l1 > lines.l0);
-    let (w, st) = (lines.lanes, lines.stride);
-    let s = w;
-    let first = lines.l0 - EXT;
-    let nl = lines.l1 - lines.l0 + 2 * EXT;
-    let m = nl * w;
-    let last = (nl - 1) * st + w;
-    let off: [usize; 5] = std::array::from_fn(|v| vars[v] * vstride + lines.base + first * st);
-    let boff: [usize; 3] = std::array::from_fn(|q| bvars[q] * vstride + lines.base + first * st);
-    assert!(off.iter().all(|&o| o + last <= u.len()) && boff.iter().all(|&o| o + last <= bc.len()));
-    for a in [&mut ws.w, &mut ws.wm, &mut ws.wp] {
-        if a.len() < 8 * m {
-            a.resize(8 * m, 0.0);
-        }
-    }
-    if ws.flux.len() < 5 * m {
-        ws.flux.resize(5 * m, 0.0);
-    }
-    let HlldWork { w: wv, wm, wp, flux } = ws;
-    // Block offset of packed cell p.
-    let at = |p: usize| (p / w) * st + p % w;
-    let get = |a: &[f64], p: usize| -> Prim { std::array::from_fn(|k| a[k * m + p]) };
-    let put = |a: &mut [f64], p: usize, x: &Prim| {
-        for k in 0..8 {
-            a[k * m + p] = x[k];
-        }
-    };
-    // The update of lines 3 .. nl - 3 takes the fluxes of faces 2 .. nl - 3, the half-step
-    // states of lines 2 .. nl - 2 and the primitive states of lines 1 .. nl - 1.
-    for p in s..m - s {
-        let g = at(p);
-        let q: [f64; 5] = std::array::from_fn(|v| u[off[v] + g]);
-        put(wv, p, &primitive(&q, std::array::from_fn(|k| bc[boff[k] + g]), gamma));
-    }
-    // Limited slopes and the half-step face states.
-    let hdt = 0.5 * dtdx;
-    for p in 2 * s..m - 2 * s {
-        let (a, b, c) = (get(wv, p - s), get(wv, p), get(wv, p + s));
-        let dq: Prim = std::array::from_fn(|k| limiter.apply(b[k] - a[k], c[k] - b[k]));
-        let lo: Prim = std::array::from_fn(|k| b[k] - 0.5 * dq[k]);
-        let hi: Prim = std::array::from_fn(|k| b[k] + 0.5 * dq[k]);
-        let (clo, chi) = (conserved(&lo, gamma), conserved(&hi, gamma));
-        let (flo, fhi) = (flux_of(&lo, &clo), flux_of(&hi, &chi));
-        let half = |x: &Prim, cx: &[f64; 5]| -> Prim {
-            let q: [f64; 5] = std::array::from_fn(|k| cx[k] - hdt * (fhi[k] - flo[k]));
-            primitive(&q, [x[5], x[6], x[7]], gamma)
-        };
-        let (mut l, mut h) = (half(&lo, &clo), half(&hi, &chi));
-        if !(l[0] > 0.0 && l[4] > 0.0 && h[0] > 0.0 && h[4] > 0.0) {
-            l = b;
-            h = b;
-        }
-        put(wm, p, &l);
-        put(wp, p, &h);
-    }
-    // Fluxes through the upper faces of packed cells 2s .. m - 3s (lines 2 .. nl - 3).
-    for p in 2 * s..m - 3 * s {
-        let (l, r) = (get(wp, p), get(wm, p + s));
-        let f = hlld_flux(&l, &r, 0.5 * (l[5] + r[5]), gamma);
-        for k in 0..5 {
-            flux[k * m + p] = f[k];
-        }
-    }
-    // The update of lines 3 .. nl - 3.
-    for p in 3 * s..m - 3 * s {
-        let g = at(p);
-        for k in 0..5 {
-            u[off[k] + g] -= dtdx * (flux[k * m + p] - flux[k * m + p - s]);
-        }
-    }
 }
 
 #[cfg(test)]

@@ -1,5 +1,5 @@
-//! The unsplit step of the ionized fluid and its field in two and three dimensions
-//! (`mhd.flux = "hlld"`): the van Leer predictor–corrector (VL2) of Stone & Gardiner (2009,
+//! The unsplit step of the ionized fluid and its field (`mhd.flux = "hlld"`, in 1D, 2D and
+//! 3D): the van Leer predictor–corrector (VL2) of Stone & Gardiner (2009,
 //! New Astron. 14, 139) with HLLD face fluxes (Miyoshi & Kusano 2005) and the upwind corner
 //! EMFs of Gardiner & Stone (2005, J. Comput. Phys. 205, 509).
 //!
@@ -7,8 +7,10 @@
 //! separate advection–constraint steps, so the EMF that moves the field is not the one the
 //! face fluxes of the Riemann problems imply. In the Orszag–Tang vortex at 256^2 that leaves
 //! a grid-scale odd–even mode of density and pressure under a smooth field, which grows until
-//! the pressure turns negative (see docs/physics.md). Here the field's EMFs are taken from the
-//! same HLLD solutions as the fluid's fluxes, and every direction is advanced at once.
+//! the pressure turns negative (see docs/physics.md); in 1D it puts Brio–Wu's plateau between
+//! the compound wave and the contact 1% high at every resolution. Here the field's EMFs are
+//! taken from the same HLLD solutions as the fluid's fluxes, and every direction is advanced
+//! at once.
 //!
 //! One step of `dt`:
 //! 1. Predictor: first-order (cell-value) face states of the primitive variables at t^n, with

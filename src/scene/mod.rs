@@ -136,11 +136,8 @@ impl Setup {
             s += "  gas        MUSCL-Hancock sweeps with the HLLC flux, PLM of the primitive variables (scheme.flux = \"hllc\")\n";
         }
         if self.fluids.list.iter().any(|f| f.solver == Solver::Hlld) {
-            s += if self.unsplit_mhd() {
-                "  ionized    unsplit VL2 step with the HLLD flux and upwind corner EMFs (mhd.flux = \"hlld\")\n"
-            } else {
-                "  ionized    MUSCL-Hancock sweeps with the HLLD flux (mhd.flux = \"hlld\")\n"
-            };
+            s += "  ionized    unsplit VL2 step with the HLLD flux and upwind corner EMFs (mhd.flux = \"hlld\")
+";
         }
         for f in &self.fluids.list {
             s += &format!("fluid        {} ({:?}", f.name, f.kind);
