@@ -687,6 +687,95 @@ fn sticking_radius_bad_values() {
     );
 }
 
+/// A particles-only coagulation scene (2-D, 8^2 cells, 10 swarms per cell).
+const COAG: &str = r#"
+[problem]
+name = "coagulation_box"
+swarms_per_cell = 10
+grain_mass = 1e-8
+dust_density = 1.0
+
+[domain]
+n = [8, 8]
+lo = [0.0, 0.0]
+hi = [1.0, 1.0]
+boundary = ["periodic", "periodic"]
+
+[time]
+t_end = 1.0
+
+[particles]
+drag = "none"
+
+[particles.coagulation]
+mode = "monte_carlo"
+kernel = "constant"
+k0 = 1e-8
+
+[output]
+dir = "out"
+dt = 0.5
+"#;
+
+#[test]
+fn coagulation_scene_is_valid_and_bad_values_are_refused() {
+    let c = Case::new(COAG);
+    let o = c.run_sets(&[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    reject_file_sets(
+        "coagulation with hit-and-stick",
+        COAG,
+        &["particles.sticking.mode=\"cell\""],
+        &[
+            "particles.sticking.mode",
+            "particles.coagulation.mode",
+            "exclude each other",
+        ],
+    );
+    reject_file_sets(
+        "coagulation without a kernel",
+        COAG,
+        &["particles.coagulation={mode=\"monte_carlo\",k0=1.0}"],
+        &[
+            "particles.coagulation.kernel: missing",
+            "\"constant\", \"sum\" or \"product\"",
+        ],
+    );
+    reject_file_sets(
+        "coagulation with k0 <= 0",
+        COAG,
+        &["particles.coagulation.k0=-2.0"],
+        &["particles.coagulation.k0 = -2", "finite number > 0"],
+    );
+    reject_file_sets(
+        "a kernel without the Monte Carlo mode",
+        COAG,
+        &["particles.coagulation.mode=\"none\""],
+        &[
+            "kernel and k0 are the Monte Carlo",
+            "set particles.coagulation.mode = \"monte_carlo\"",
+        ],
+    );
+    reject_file_sets(
+        "an unknown kernel",
+        COAG,
+        &["particles.coagulation.kernel=\"ballistic\""],
+        &["particles.coagulation.kernel", "ballistic"],
+    );
+    reject_file_sets(
+        "no swarms",
+        COAG,
+        &["problem.swarms_per_cell=0"],
+        &["problem.swarms_per_cell = 0", "between 1 and 100000"],
+    );
+    reject_file_sets(
+        "a negative grain mass",
+        COAG,
+        &["problem.grain_mass=-1.0"],
+        &["problem.grain_mass = -1", "finite number > 0"],
+    );
+}
+
 /// A valid MHD scene (Brio–Wu, 64 cells).
 const MHD: &str = r#"
 [problem]

@@ -40,7 +40,11 @@ fn ck_step_time(f: &Path) -> (u64, f64) {
 fn assert_checkpoints_bitwise(a: &Path, b: &Path, what: &str) {
     let (fa, fb) = (hdf5::File::open(a).unwrap(), hdf5::File::open(b).unwrap());
     let names = fa.group("state").unwrap().member_names().unwrap();
-    assert!(!names.is_empty());
+    // A particles-only scene has no state variables.
+    assert!(
+        !names.is_empty() || fa.group("particles").is_ok(),
+        "{what}: an empty checkpoint"
+    );
     assert_eq!(names, fb.group("state").unwrap().member_names().unwrap(), "{what}");
     for n in names {
         let x = fa.dataset(&format!("state/{n}")).unwrap().read_raw::<f64>().unwrap();
@@ -218,6 +222,31 @@ fn unsplit_hlld_restart_is_bitwise_on_any_rank_count() {
         0,
         &[(2, "[1,2]"), (1, "[1,1]"), (4, "[2,2]")],
         false,
+    );
+}
+
+#[test]
+fn coagulation_restart_is_bitwise_on_any_rank_count() {
+    // The random streams are keyed by (seed, global cell, step): nothing to store, and the
+    // continued run draws the numbers the uninterrupted one drew.
+    restart_matrix(
+        "coagulation_box sum kernel, migrating swarms",
+        &problem("coagulation_box"),
+        "coagulation_box",
+        &[
+            "domain.n=[12,12]",
+            "problem.swarms_per_cell=8",
+            "problem.dust_velocity=[0.3,0.2]",
+            "particles.coagulation.kernel=\"sum\"",
+            "particles.coagulation.k0=1.0",
+            "time.t_end=1.5",
+            "output.dt=0.5",
+            "output.checkpoint_dt=0.5",
+        ],
+        4,
+        0,
+        &[(2, "[1,2]"), (1, "[1,1]"), (3, "[3,1]")],
+        true,
     );
 }
 

@@ -42,6 +42,55 @@ pub struct ParticlesCfg {
     /// Hit-and-stick collisions.
     #[serde(default)]
     pub sticking: StickingCfg,
+    /// Monte Carlo coagulation of representative particles.
+    #[serde(default)]
+    pub coagulation: CoagulationCfg,
+}
+
+/// `[particles.coagulation] mode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CoagMode {
+    /// No coagulation.
+    #[default]
+    None,
+    /// Monte Carlo coagulation of representative particles (Zsom & Dullemond 2008).
+    MonteCarlo,
+}
+
+/// `[particles.coagulation] kernel`: the collision kernels with exact solutions of the
+/// Smoluchowski equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoagKernel {
+    /// K = k0.
+    Constant,
+    /// K = k0 (m_a + m_b).
+    Sum,
+    /// K = k0 m_a m_b.
+    Product,
+}
+
+/// `[particles.coagulation]`.
+#[derive(Debug, Clone, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CoagulationCfg {
+    /// Which variant.
+    #[serde(default)]
+    pub mode: CoagMode,
+    /// The kernel (mode = "monte_carlo").
+    #[serde(default)]
+    pub kernel: Option<CoagKernel>,
+    /// The kernel's coefficient, > 0.
+    #[serde(default)]
+    pub k0: Option<f64>,
+    /// Seed of the random streams.
+    #[serde(default = "default_coag_seed")]
+    pub seed: u64,
+}
+
+fn default_coag_seed() -> u64 {
+    1
 }
 
 fn default_cell_fraction() -> f64 {

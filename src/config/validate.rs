@@ -346,6 +346,28 @@ impl Config {
                 }
             }
         }
+        let co = &p.coagulation;
+        if co.mode == CoagMode::MonteCarlo {
+            if st.mode != StickingMode::None {
+                return input_err(
+                    "particles.sticking.mode and particles.coagulation.mode = \"monte_carlo\" exclude each other (hit-and-stick merges particles, the Monte Carlo coagulation grows the grains of swarms): keep one of them",
+                );
+            }
+            let Some(_kernel) = co.kernel else {
+                return input_err(
+                    "particles.coagulation.kernel: missing; give \"constant\", \"sum\" or \"product\" (K = k0, k0 (m1 + m2), k0 m1 m2)",
+                );
+            };
+            match co.k0 {
+                Some(k) if k.is_finite() && k > 0.0 => {}
+                Some(k) => return input_err(format!("particles.coagulation.k0 = {k}: must be a finite number > 0")),
+                None => return input_err("particles.coagulation.k0: missing; give the kernel's coefficient (> 0)"),
+            }
+        } else if co.kernel.is_some() || co.k0.is_some() {
+            return input_err(
+                "particles.coagulation: kernel and k0 are the Monte Carlo coagulation's; set particles.coagulation.mode = \"monte_carlo\" or remove them",
+            );
+        }
         Ok(())
     }
 }

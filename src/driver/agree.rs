@@ -197,6 +197,9 @@ impl Sim<'_> {
             if ps.stray > 0 {
                 part_bad = 2.0;
             }
+            if ps.coag_runaway > 0 {
+                part_bad = 3.0;
+            }
         }
         let nb = self.setup.dec.blocks.len() as f64;
         let inv = |x: f64| if x.is_finite() { 1.0 / x } else { 0.0 };
@@ -233,8 +236,11 @@ impl Sim<'_> {
                 1.0 => Some(format!(
                     "numerical failure after step {step}: a particle has a NaN or infinite position or velocity (t = {t:e})"
                 )),
-                _ => Some(format!(
+                2.0 => Some(format!(
                     "numerical failure after step {step}: a particle moved farther than a neighbouring block in one step (t = {t:e})"
+                )),
+                _ => Some(format!(
+                    "numerical failure after step {step}: the Monte Carlo coagulation ran away, a grain outgrew the dust mass of its cell (t = {t:e}): the gelation of the product kernel, or too few swarms per cell for the growth; use more swarms per cell or end the run before the gelation time"
                 )),
             };
             return out;

@@ -128,7 +128,17 @@ fn particle_checksum(ps: impl Iterator<Item = Particle>) -> u64 {
     let mut h = 0u64;
     for p in ps {
         let mut x = mix(p.id);
-        for w in [p.mass, p.x[0], p.x[1], p.x[2], p.v[0], p.v[1], p.v[2], p.rg] {
+        for w in [
+            p.mass,
+            p.x[0],
+            p.x[1],
+            p.x[2],
+            p.v[0],
+            p.v[1],
+            p.v[2],
+            p.rg,
+            p.grain_mass,
+        ] {
             x = mix(x ^ w.to_bits());
         }
         h = h.wrapping_add(mix(x ^ p.monomers));
@@ -410,6 +420,12 @@ impl<'c> Sim<'c> {
             let (id, mass, mono, rg) = (rdu("id")?, rd("mass")?, rdu("monomers")?, rd("gyration_radius")?);
             let x = [rd("x")?, rd("y")?, rd("z")?];
             let v = [rd("vx")?, rd("vy")?, rd("vz")?];
+            // A checkpoint of a version without swarms holds single bodies.
+            let grain = if file.dataset("particles/grain_mass").is_ok() {
+                rd("grain_mass")?
+            } else {
+                mass.clone()
+            };
             for p in ps.blocks.iter_mut() {
                 p.truncate(0);
             }
@@ -423,6 +439,7 @@ impl<'c> Sim<'c> {
                     v: [v[0][i], v[1][i], v[2][i]],
                     monomers: mono[i],
                     rg: rg[i],
+                    grain_mass: grain[i],
                 };
                 let b = owner_block(dom, dec, p.x);
                 if dec.owner[b] == self.rank {

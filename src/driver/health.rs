@@ -97,6 +97,7 @@ impl Snapshot {
             }
             (ps.lost, ps.pushes, ps.merges, ps.stick_rounds) = self.counters;
             ps.stray = 0;
+            ps.coag_runaway = 0;
         }
         sim.t = self.t;
         sim.step = self.step;

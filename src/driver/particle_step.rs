@@ -7,6 +7,7 @@
 //! gives them their blocks' gas and halos and hands particles between blocks through the
 //! exchange (`crate::exchange::particles`).
 
+use crate::particles::coagulation::{coagulate_block, CoagWork, Coagulation};
 use std::time::Instant;
 
 use mpi::collective::SystemOperation;
@@ -63,6 +64,15 @@ pub struct PartSim {
     pub stick_rounds: u64,
     /// Wall seconds in the collision passes (this rank).
     pub stick_s: f64,
+    /// Monte Carlo coagulation (None: off).
+    pub(super) coag: Option<Coagulation>,
+    coag_work: CoagWork,
+    /// Coagulation events (this rank).
+    pub coag_events: u64,
+    /// Wall seconds in the coagulation passes (this rank).
+    pub coag_s: f64,
+    /// Cells whose coagulation ran away in the last step (a failure).
+    pub coag_runaway: u64,
     /// Per local block: dust density and momentum deposited by the particles (block layout,
     /// [`br::DUST_VARS`] arrays).
     rho_d: Vec<Vec<f64>>,
@@ -129,7 +139,17 @@ impl PartSim {
                 Some(StickMode::Radius(Sticking::new(dom, sticking_radius(dom, pc))))
             }
         };
+        let coag = (pc.coagulation.mode == crate::config::CoagMode::MonteCarlo).then(|| Coagulation {
+            kernel: pc.coagulation.kernel.expect("validated: a kernel"),
+            k0: pc.coagulation.k0.expect("validated: k0"),
+            seed: pc.coagulation.seed,
+        });
         PartSim {
+            coag,
+            coag_work: CoagWork::default(),
+            coag_events: 0,
+            coag_s: 0.0,
+            coag_runaway: 0,
             sticking,
             stick_work: StickWork::default(),
             merges: 0,
@@ -181,7 +201,7 @@ impl Sim<'_> {
     pub(super) fn keeps_particles(&self) -> bool {
         self.parts
             .as_ref()
-            .is_some_and(|p| !p.backreaction && p.sticking.is_none())
+            .is_some_and(|p| !p.backreaction && p.sticking.is_none() && p.coag.is_none())
             && !plain_copies()
     }
 
@@ -261,6 +281,24 @@ impl Sim<'_> {
         ps.pushes += ps.count() as u64;
         // Collisions between the particles where the step left them (velocities at t + dt).
         self.stick();
+        self.coagulate(dt);
+    }
+
+    /// The Monte Carlo coagulation of every local block over `dt` (the step's number keys
+    /// the random streams).
+    fn coagulate(&mut self, dt: f64) {
+        let t0 = Instant::now();
+        let (dom, step) = (&self.setup.dom, self.step);
+        let ps = self.parts.as_mut().unwrap();
+        let Some(c) = ps.coag else {
+            return;
+        };
+        for p in ps.blocks.iter_mut() {
+            let n = coagulate_block(dom, p, &c, step, dt, &mut ps.coag_work);
+            ps.coag_events += n.events;
+            ps.coag_runaway += n.runaway;
+        }
+        ps.coag_s += t0.elapsed().as_secs_f64();
     }
 
     /// Orders each block's particles by cell, so that the kicks walk the grid in memory

@@ -47,6 +47,9 @@ pub struct Summary {
     /// Hit-and-stick collisions (absent when off).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sticking: Option<StickSummary>,
+    /// Monte Carlo coagulation (absent when off).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coagulation: Option<CoagSummary>,
     /// (M_end - M_0) / M_0, total mass of all fluids.
     pub mass_rel_change: f64,
     /// |P_end - P_0|, total momentum of all fluids (vector norm).
@@ -86,6 +89,15 @@ impl Summary {
     pub fn stopped_early(&self) -> bool {
         !matches!(self.stop.as_str(), "t_end" | "max_steps")
     }
+}
+
+/// What the Monte Carlo coagulation did over a run (since its start or restart).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CoagSummary {
+    /// Collision events.
+    pub events: u64,
+    /// Wall seconds in the coagulation passes (slowest rank).
+    pub time_s: f64,
 }
 
 /// What the collisions did over a run.
@@ -186,9 +198,9 @@ impl Sim<'_> {
             let local = self
                 .parts
                 .as_ref()
-                .map(|p| [p.pushes, p.count() as u64, p.lost, p.merges])
-                .unwrap_or([0; 4]);
-            let mut g = [0u64; 4];
+                .map(|p| [p.pushes, p.count() as u64, p.lost, p.merges, p.coag_events])
+                .unwrap_or([0; 5]);
+            let mut g = [0u64; 5];
             self.comm
                 .all_reduce_into(&local[..], &mut g[..], SystemOperation::sum());
             g
@@ -247,6 +259,14 @@ impl Sim<'_> {
                         time_s: t,
                     }
                 })
+            }),
+            coagulation: self.parts.as_ref().filter(|p| p.coag.is_some()).map(|p| {
+                let mut t = 0.0;
+                self.comm.all_reduce_into(&p.coag_s, &mut t, SystemOperation::max());
+                CoagSummary {
+                    events: pcounts[4],
+                    time_s: t,
+                }
             }),
             mass_rel_change: if total0[0] != 0.0 {
                 (total1[0] - total0[0]) / total0[0]

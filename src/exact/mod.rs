@@ -68,11 +68,13 @@ mod burgers;
 mod checks;
 mod riemann;
 mod sedov;
+mod smoluchowski;
 
 pub use burgers::*;
 pub use checks::{self_check, TORO_TESTS};
 pub use riemann::*;
 pub use sedov::*;
+pub use smoluchowski::*;
 
 const EPS: f64 = f64::EPSILON;
 

@@ -363,6 +363,7 @@ pub(crate) fn write_particles(f: &ParFile, g: &hdf5::Group, ps: &[Particles]) ->
     }
     f.write_concat(g, "monomers", &cat_u(&|p| &p.monomers))?;
     f.write_concat(g, "gyration_radius", &cat_f(&|p| &p.rg))?;
+    f.write_concat(g, "grain_mass", &cat_f(&|p| &p.grain_mass))?;
     Ok(())
 }
 

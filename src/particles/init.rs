@@ -103,6 +103,7 @@ pub fn initial_particles(
                             v: v0,
                             monomers: 1,
                             rg: 0.0,
+                            grain_mass: mass,
                         });
                     }
                 }
@@ -143,6 +144,7 @@ pub fn initial_particles(
                     v,
                     monomers: 1,
                     rg: 0.0,
+                    grain_mass: mass,
                 });
             }
         }

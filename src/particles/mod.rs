@@ -8,6 +8,7 @@
 //! by the scene set-up); it imports the configuration, the mesh and the fluids.
 
 pub mod backreaction;
+pub mod coagulation;
 pub mod drag;
 pub mod init;
 pub mod kernel;
@@ -17,6 +18,22 @@ pub mod sticking;
 mod tests_leapfrog;
 
 pub use crate::config::{DragLaw, Kernel};
+
+/// The global index of the grid cell that holds position `x` (x fastest; clamped into the
+/// domain).
+#[inline]
+pub fn global_cell(dom: &crate::mesh::Domain, x: [f64; 3]) -> u64 {
+    let mut key = 0u64;
+    for d in (0..3).rev() {
+        let c = if dom.active[d] {
+            (((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64).clamp(0, dom.n[d] as i64 - 1) as u64
+        } else {
+            0
+        };
+        key = key * dom.n[d] as u64 + c;
+    }
+    key
+}
 
 /// One particle as a record (for creation, migration and messages).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,10 +51,14 @@ pub struct Particle {
     /// Radius of gyration of an aggregate: the mass-weighted rms distance of its monomers
     /// from its centre of mass, the monomers frozen where they touched (0 for one grain).
     pub rg: f64,
+    /// Mass of one grain of the swarm the particle represents (Monte Carlo coagulation):
+    /// the swarm holds mass / grain_mass grains. A particle that is one body (no
+    /// coagulation) has grain_mass = mass.
+    pub grain_mass: f64,
 }
 
 /// Number of f64 words of a particle record in messages (ids and counts bit-cast).
-pub const RECORD: usize = 10;
+pub const RECORD: usize = 11;
 
 impl Particle {
     /// The particle as message words (u64 fields bit-cast, so the round trip is exact).
@@ -53,6 +74,7 @@ impl Particle {
             self.v[2],
             f64::from_bits(self.monomers),
             self.rg,
+            self.grain_mass,
         ]
     }
 
@@ -65,6 +87,7 @@ impl Particle {
             v: [w[5], w[6], w[7]],
             monomers: w[8].to_bits(),
             rg: w[9],
+            grain_mass: w[10],
         }
     }
 }
@@ -93,6 +116,8 @@ pub struct Particles {
     pub monomers: Vec<u64>,
     /// Radii of gyration of the aggregates.
     pub rg: Vec<f64>,
+    /// Masses of one grain of each swarm ([`Particle::grain_mass`]).
+    pub grain_mass: Vec<f64>,
     /// The gas at the particles and their speeds, from the last kick.
     pub(crate) cache: KickCache,
     /// Per particle, nonzero if the last drift left it inside the block (valid with
@@ -206,6 +231,7 @@ impl Particles {
         }
         self.monomers.clone_from(&src.monomers);
         self.rg.clone_from(&src.rg);
+        self.grain_mass.clone_from(&src.grain_mass);
         self.invalidate();
         self.unlogged_change();
     }
@@ -317,6 +343,7 @@ impl Particles {
         }
         self.monomers.push(p.monomers);
         self.rg.push(p.rg);
+        self.grain_mass.push(p.grain_mass);
     }
 
     /// Particle `i` as a record.
@@ -328,6 +355,7 @@ impl Particles {
             v: [self.v[0][i], self.v[1][i], self.v[2][i]],
             monomers: self.monomers[i],
             rg: self.rg[i],
+            grain_mass: self.grain_mass[i],
         }
     }
 
@@ -343,6 +371,7 @@ impl Particles {
         }
         self.monomers[i] = p.monomers;
         self.rg[i] = p.rg;
+        self.grain_mass[i] = p.grain_mass;
     }
 
     /// Keeps the first `n` particles.
@@ -357,6 +386,7 @@ impl Particles {
         }
         self.monomers.truncate(n);
         self.rg.truncate(n);
+        self.grain_mass.truncate(n);
     }
 
     /// Removes particle `i` by moving the last one into its place.
@@ -379,6 +409,7 @@ impl Particles {
         }
         self.monomers.swap_remove(i);
         self.rg.swap_remove(i);
+        self.grain_mass.swap_remove(i);
     }
 
     /// Reorders the particles by `keys` (one per particle; ties by id).
@@ -449,5 +480,6 @@ impl Particles {
         }
         apply(&mut self.monomers, perm, inverse, su);
         apply(&mut self.rg, perm, inverse, sf);
+        apply(&mut self.grain_mass, perm, inverse, sf);
     }
 }

@@ -73,6 +73,7 @@ pub fn merge_pair(a: &Particle, b: &Particle, sep: &[f64; 3]) -> Particle {
         v: std::array::from_fn(|d| (a.mass * a.v[d] + b.mass * b.v[d]) / m),
         monomers: a.monomers + b.monomers,
         rg: rg2.sqrt(),
+        grain_mass: a.grain_mass + b.grain_mass,
     }
 }
 
@@ -368,15 +369,7 @@ pub fn stick_cells(dom: &Domain, p: &mut Particles, w: &mut StickWork) -> u64 {
     let n = p.len();
     w.keys.clear();
     for i in 0..n {
-        let mut key = 0u64;
-        for d in (0..3).rev() {
-            let c = if dom.active[d] {
-                (((p.x[d][i] - dom.lo[d]) / dom.dx[d]).floor() as i64).clamp(0, dom.n[d] as i64 - 1) as u64
-            } else {
-                0
-            };
-            key = key * dom.n[d] as u64 + c;
-        }
+        let key = super::global_cell(dom, [p.x[0][i], p.x[1][i], p.x[2][i]]);
         w.keys.push((key, p.id[i], i as u32));
     }
     w.keys.sort_unstable();
@@ -395,6 +388,7 @@ pub fn stick_cells(dom: &Domain, p: &mut Particles, w: &mut StickWork) -> u64 {
             // Mass-weighted sums in id order; positions relative to the first part.
             let (mut m, mut mx, mut mv, mut mr) = (0.0, [0.0; 3], [0.0; 3], 0.0);
             let mut mono = 0u64;
+            let mut grain = 0.0;
             for k in s..e {
                 let q = p.get(w.keys[k].2 as usize);
                 m += q.mass;
@@ -404,6 +398,7 @@ pub fn stick_cells(dom: &Domain, p: &mut Particles, w: &mut StickWork) -> u64 {
                 }
                 mr += q.mass * q.rg * q.rg;
                 mono += q.monomers;
+                grain += q.grain_mass;
             }
             let xc: [f64; 3] = std::array::from_fn(|d| agg.x[d] + mx[d] / m);
             // Second moment about the centre of mass.
@@ -421,6 +416,7 @@ pub fn stick_cells(dom: &Domain, p: &mut Particles, w: &mut StickWork) -> u64 {
             agg.v = mv.map(|x| x / m);
             agg.monomers = mono;
             agg.rg = (mr2 / m).sqrt();
+            agg.grain_mass = grain;
             w.fate[first] = Fate::Become(agg);
             for k in s + 1..e {
                 w.fate[w.keys[k].2 as usize] = Fate::Remove;
@@ -454,6 +450,7 @@ mod tests {
             v,
             monomers: 1,
             rg: 0.0,
+            grain_mass: m,
         }
     }
 

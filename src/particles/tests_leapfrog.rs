@@ -110,6 +110,7 @@ fn errors(kernel: Kernel, accel: [f64; 2], steps: usize) -> (f64, f64) {
             v: [v[0], v[1], 0.0],
             monomers: 1,
             rg: 0.0,
+            grain_mass: 1.0,
         });
     }
     let t_end = 1.0;
@@ -191,6 +192,7 @@ fn spread(n: usize) -> Particles {
             v: [f(0.1) - 0.5, f(0.23) - 0.5, f(0.41) - 0.5],
             monomers: 1 + k as u64 % 3,
             rg: f(0.77),
+            grain_mass: 1.0 + f(0.37),
         });
     }
     p

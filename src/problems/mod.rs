@@ -10,6 +10,7 @@ use crate::fluid::{Block, Fluid, Fluids, EN, MX, RHO};
 use crate::mesh::Domain;
 use crate::particles::Particle;
 
+mod coagulation_box;
 mod cpaw;
 mod dust_fronts;
 mod dust_in_gas;
@@ -60,6 +61,7 @@ pub const NAMES: &[&str] = &[
     "noh",
     "shu_osher",
     "gaussian_pulse",
+    "coagulation_box",
 ];
 
 /// Builds the problem the scene names, with its parameters checked.
@@ -73,6 +75,7 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "dust_fronts" => Box::new(dust_fronts::DustFronts::new(p, fluids, dom, cfg.particles.is_some())?),
         "dust_in_gas" => Box::new(dust_in_gas::DustInGas::new(p, fluids, dom)?),
         "dustybox" => Box::new(dustybox::DustyBox::new(p, fluids, dom)?),
+        "coagulation_box" => Box::new(coagulation_box::CoagulationBox::new(p, fluids, cfg)?),
         "orszag_tang" => Box::new(orszag_tang::OrszagTang::new(p, fluids, dom)?),
         "mhd_linear_wave" => Box::new(mhd_wave::MhdWave::new(p, fluids, dom)?),
         "cpaw" => Box::new(cpaw::Cpaw::new(p, fluids, dom)?),

@@ -42,7 +42,13 @@ pub fn read(path: &Path, nd: usize) -> Result<Vec<Particle>, RunError> {
             .dataset("particles/gyration_radius")
             .and_then(|d| d.read_raw::<f64>())
             .ok();
-        if mono.as_ref().is_some_and(|c| c.len() != n) || rg.as_ref().is_some_and(|c| c.len() != n) {
+        // Swarms of an earlier run keep their grain masses (a file without them holds single
+        // bodies: grain mass = mass).
+        let grain = f.dataset("particles/grain_mass").and_then(|d| d.read_raw::<f64>()).ok();
+        if mono.as_ref().is_some_and(|c| c.len() != n)
+            || rg.as_ref().is_some_and(|c| c.len() != n)
+            || grain.as_ref().is_some_and(|c| c.len() != n)
+        {
             return input_err(format!(
                 "particles.init.file '{name}': /particles datasets differ in length"
             ));
@@ -55,6 +61,7 @@ pub fn read(path: &Path, nd: usize) -> Result<Vec<Particle>, RunError> {
                 v: [vx[i], vy[i], vz[i]],
                 monomers: mono.as_ref().map_or(1, |c| c[i]),
                 rg: rg.as_ref().map_or(0.0, |c| c[i]),
+                grain_mass: grain.as_ref().map_or(m[i], |c| c[i]),
             });
         }
     } else {
@@ -92,6 +99,7 @@ pub fn read(path: &Path, nd: usize) -> Result<Vec<Particle>, RunError> {
                 v: iv.map(get),
                 monomers: 1,
                 rg: 0.0,
+                grain_mass: get(Some(im)),
             };
             if !(p.mass > 0.0 && p.mass.is_finite() && p.x.iter().chain(&p.v).all(|a| a.is_finite())) {
                 return input_err(format!(

@@ -20,6 +20,8 @@ pub struct Parts {
     pub monomers: Vec<u64>,
     /// Radii of gyration.
     pub rg: Vec<f64>,
+    /// Grain masses of the swarms.
+    pub grain_mass: Vec<f64>,
 }
 
 impl Parts {
@@ -34,7 +36,7 @@ impl Parts {
     }
 }
 
-/// Reads `/particles/{id,mass,x,y,z,vx,vy,vz,monomers}` of `file` (any order on disk) and
+/// Reads `/particles/{id,mass,x,y,z,vx,vy,vz,monomers,gyration_radius,grain_mass}` of `file` (any order on disk) and
 /// sorts them by id; asserts the ids are unique.
 pub fn read_parts(file: &Path) -> Parts {
     let f = hdf5::File::open(file).unwrap_or_else(|e| panic!("open {}: {e}", file.display()));
@@ -52,6 +54,7 @@ pub fn read_parts(file: &Path) -> Parts {
     let ul = |n: &str| -> Vec<u64> { g.dataset(n).unwrap().read_raw::<u64>().unwrap() };
     let id = ul("id");
     let (mass, monomers, rg) = (fl("mass"), ul("monomers"), fl("gyration_radius"));
+    let grain_mass = fl("grain_mass");
     let x = ["x", "y", "z"].map(fl);
     let v = ["vx", "vy", "vz"].map(fl);
     let n = id.len();
@@ -59,6 +62,7 @@ pub fn read_parts(file: &Path) -> Parts {
         ("mass", mass.len()),
         ("monomers", monomers.len()),
         ("gyration_radius", rg.len()),
+        ("grain_mass", grain_mass.len()),
         ("x", x[0].len()),
         ("y", x[1].len()),
         ("z", x[2].len()),
@@ -85,6 +89,7 @@ pub fn read_parts(file: &Path) -> Parts {
         v: [pf(&v[0]), pf(&v[1]), pf(&v[2])],
         monomers: pu(&monomers),
         rg: pf(&rg),
+        grain_mass: pf(&grain_mass),
     };
     if let Some(w) = p.id.windows(2).find(|w| w[0] == w[1]) {
         panic!("{}: particle id {} appears twice", file.display(), w[0]);
@@ -108,6 +113,7 @@ pub fn assert_parts_bitwise(a: &Parts, b: &Parts, what: &str) {
         ("vy", &a.v[1], &b.v[1]),
         ("vz", &a.v[2], &b.v[2]),
         ("gyration_radius", &a.rg, &b.rg),
+        ("grain_mass", &a.grain_mass, &b.grain_mass),
     ];
     for (name, p, q) in cols {
         if let Some(i) = p.iter().zip(q.iter()).position(|(s, t)| s.to_bits() != t.to_bits()) {
