@@ -16,8 +16,8 @@
 //! Events follow in continuous time within the step: the waiting time to the next event in
 //! a cell is -ln(u) / R with R = sum over i, k of r_ik; the event's pair (i, k) is drawn with
 //! probability r_ik / R. After an event only row i and column i of the rate table change
-//! (particle i's grain mass; N_i = M_i / m_i): they are recomputed, O(n) per event for n
-//! swarms in the cell, not all n^2.
+//! (particle i's grain mass; N_i = M_i / m_i): the row sums are updated by them, O(n) per
+//! event for n swarms in the cell, not all n^2 (and no n^2 table is stored).
 //!
 //! Velocities are left as they are: a swarm's momentum M v does not change in an event, so
 //! momentum is conserved exactly; the drag then relaxes each grain to the velocity its new
@@ -68,8 +68,8 @@ impl Coagulation {
 pub struct CoagWork {
     /// (global cell, id, index) of the block's particles, sorted.
     keys: Vec<(u64, u64, u32)>,
-    /// The rate table of one cell, row-major (r_ik at i n + k), and its row sums.
-    rate: Vec<f64>,
+    /// The grains per volume of the cell's swarms, and their rows' rate sums.
+    grains: Vec<f64>,
     row: Vec<f64>,
     /// Grain masses and swarm masses of the cell's particles, in id order.
     m: Vec<f64>,
@@ -125,7 +125,7 @@ pub fn coagulate_block(
             w.m.push(p.grain_mass[i]);
             w.big_m.push(p.mass[i]);
         }
-        let (events, runaway) = coagulate_cell(c, &mut w.m, &w.big_m, inv_v, cell, step, dt, &mut w.rate, &mut w.row);
+        let (events, runaway) = coagulate_cell(c, &mut w.m, &w.big_m, inv_v, cell, step, dt, &mut w.grains, &mut w.row);
         count.events += events;
         count.runaway += u64::from(runaway);
         for (j, &i) in idx.iter().enumerate() {
@@ -141,6 +141,12 @@ pub fn coagulate_block(
 /// whether a grain outgrew the dust mass of the cell (a runaway: the product kernel's
 /// gelation, where a representative above about (swarms in the cell) times the mean mass
 /// keeps doubling on its own swarm; the cell's events stop there).
+///
+/// No n^2 table is kept: the row sums R_i = sum_k N_k K(m_i, m_k) / V are kept, and the
+/// rates of a row are recomputed from the masses when the row is drawn; after an event that
+/// changed m_i (and N_i) the row sums change by the old and new column i, O(n) without a
+/// stored column. The row sums are recomputed from scratch every n events, so their
+/// round-off does not build up.
 #[allow(clippy::too_many_arguments)]
 pub fn coagulate_cell(
     c: &Coagulation,
@@ -150,27 +156,66 @@ pub fn coagulate_cell(
     cell: u64,
     step: u64,
     dt: f64,
-    rate: &mut Vec<f64>,
+    grains: &mut Vec<f64>,
+    row: &mut Vec<f64>,
+) -> (u64, bool) {
+    let k0 = c.k0;
+    // The kernel chosen once per cell, so that the loops over the swarms are compiled for it.
+    match c.kernel {
+        CoagKernel::Constant => cell_events(c.seed, |_, _| k0, m, big_m, inv_v, cell, step, dt, grains, row),
+        CoagKernel::Sum => cell_events(
+            c.seed,
+            |a, b| k0 * (a + b),
+            m,
+            big_m,
+            inv_v,
+            cell,
+            step,
+            dt,
+            grains,
+            row,
+        ),
+        CoagKernel::Product => cell_events(c.seed, |a, b| k0 * a * b, m, big_m, inv_v, cell, step, dt, grains, row),
+    }
+}
+
+/// [`coagulate_cell`] with the kernel `kern`.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn cell_events<K: Fn(f64, f64) -> f64>(
+    seed: u64,
+    kern: K,
+    m: &mut [f64],
+    big_m: &[f64],
+    inv_v: f64,
+    cell: u64,
+    step: u64,
+    dt: f64,
+    grains: &mut Vec<f64>,
     row: &mut Vec<f64>,
 ) -> (u64, bool) {
     let n = m.len();
     let cell_mass: f64 = big_m.iter().sum();
-    rate.clear();
-    rate.resize(n * n, 0.0);
+    // N_k / V, the grains of swarm k per volume.
+    grains.clear();
+    grains.extend(big_m.iter().zip(m.iter()).map(|(bm, mk)| bm / mk * inv_v));
     row.clear();
     row.resize(n, 0.0);
-    // r_ik = N_k K(m_i, m_k) / V, N_k = M_k / m_k.
-    let r = |m: &[f64], i: usize, k: usize| big_m[k] / m[k] * c.k(m[i], m[k]) * inv_v;
-    for i in 0..n {
+    let row_sum = |m: &[f64], grains: &[f64], i: usize| -> f64 {
+        let mi = m[i];
         let mut sum = 0.0;
         for k in 0..n {
-            let x = r(m, i, k);
-            rate[i * n + k] = x;
-            sum += x;
+            sum += grains[k] * kern(mi, m[k]);
         }
-        row[i] = sum;
-    }
-    let mut rng = ChaCha8Rng::seed_from_u64(c.seed);
+        sum
+    };
+    let all_rows = |m: &[f64], grains: &[f64], row: &mut [f64]| {
+        for i in 0..n {
+            row[i] = row_sum(m, grains, i);
+        }
+    };
+    all_rows(m, grains, row);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(cell);
     rng.set_word_pos(WORDS_PER_STEP * step as u128);
     let mut t = 0.0;
@@ -198,32 +243,34 @@ pub fn coagulate_cell(
             target -= x;
         }
         let mut target = rng.random::<f64>() * row[i];
+        let mi = m[i];
         let mut k = n - 1;
-        for (j, &x) in rate[i * n..(i + 1) * n].iter().enumerate() {
+        for j in 0..n {
+            let x = grains[j] * kern(mi, m[j]);
             if target < x {
                 k = j;
                 break;
             }
             target -= x;
         }
-        m[i] += m[k];
+        let (old_m, old_n) = (mi, grains[i]);
+        m[i] = mi + m[k];
+        grains[i] = big_m[i] / m[i] * inv_v;
         events += 1;
         if m[i].is_nan() || m[i] > cell_mass {
             return (events, true);
         }
-        // Row i and column i change.
-        let mut sum = 0.0;
-        for k in 0..n {
-            let x = r(m, i, k);
-            rate[i * n + k] = x;
-            sum += x;
+        if events.is_multiple_of(n as u64) {
+            all_rows(m, grains, row);
+            continue;
         }
-        row[i] = sum;
-        for j in (0..n).filter(|&j| j != i) {
-            let x = r(m, j, i);
-            row[j] += x - rate[j * n + i];
-            rate[j * n + i] = x;
+        // Column i changed in every row: R_j += N_i' K(m_j, m_i') - N_i K(m_j, m_i).
+        // (Row i too, then recomputed whole: the loop has no exception and vectorises.)
+        let (new_m, new_n) = (m[i], grains[i]);
+        for (r, &mj) in row.iter_mut().zip(m.iter()) {
+            *r += new_n * kern(mj, new_m) - old_n * kern(mj, old_m);
         }
+        row[i] = row_sum(m, grains, i);
     }
     (events, false)
 }
