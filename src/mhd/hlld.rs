@@ -58,14 +58,6 @@ fn fast_speed(w: &Prim, gamma: f64) -> f64 {
     (0.5 * (s + (s * s - 4.0 * a2 * bn * bn / rho).max(0.0).sqrt())).sqrt()
 }
 
-/// The HLLD flux of the fluid variables between the states `l` and `r` (their normal field
-/// replaced by `bn`).
-#[inline(always)]
-pub fn hlld_flux(l: &Prim, r: &Prim, bn: f64, gamma: f64) -> [f64; 5] {
-    let f = hlld_flux_mhd(l, r, bn, gamma);
-    [f[0], f[1], f[2], f[3], f[4]]
-}
-
 /// Conserved variables of the fluid and the two transverse field components.
 type Cons = [f64; 7];
 
@@ -198,7 +190,7 @@ mod tests {
     #[test]
     fn equal_states_give_the_physical_flux() {
         let w = [1.3, 0.4, -0.2, 0.1, 0.9, 0.7, 0.5, -0.3];
-        let f = hlld_flux(&w, &w, w[5], G);
+        let f = hlld_flux_mhd(&w, &w, w[5], G);
         let e = physical(&w);
         for k in 0..5 {
             assert!((f[k] - e[k]).abs() < 1e-13, "{k}: {} vs {}", f[k], e[k]);
@@ -211,7 +203,7 @@ mod tests {
         // is zero and the momentum flux is the same on both sides.
         let l = [1.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.8, 0.2];
         let r = [0.2, 0.0, 0.0, 0.0, 1.0, 0.5, 0.8, 0.2];
-        let f = hlld_flux(&l, &r, 0.5, G);
+        let f = hlld_flux_mhd(&l, &r, 0.5, G);
         let (fl, fr) = (physical(&l), physical(&r));
         for k in 0..5 {
             assert!(
@@ -237,7 +229,7 @@ mod tests {
                 fr[k]
             );
         }
-        let f = hlld_flux(&l, &r, bn, G);
+        let f = hlld_flux_mhd(&l, &r, bn, G);
         for k in 0..5 {
             assert!((f[k] - fl[k]).abs() < 1e-12, "rotational {k}: {} vs {}", f[k], fl[k]);
         }

@@ -51,18 +51,6 @@ pub struct Coagulation {
     pub seed: u64,
 }
 
-impl Coagulation {
-    /// The kernel K(m_a, m_b).
-    #[inline]
-    pub fn k(&self, ma: f64, mb: f64) -> f64 {
-        match self.kernel {
-            CoagKernel::Constant => self.k0,
-            CoagKernel::Sum => self.k0 * (ma + mb),
-            CoagKernel::Product => self.k0 * ma * mb,
-        }
-    }
-}
-
 /// Scratch of the coagulation pass, reused.
 #[derive(Debug, Default, Clone)]
 pub struct CoagWork {
