@@ -21,6 +21,11 @@ pub struct SweepWork {
     pub rtvd: Workspace,
     /// Scratch of the HLLC sweeps of the gas fluids.
     pub godunov: GodunovWork,
+    /// When set (a block-layout array of every block variable), an x sweep records there the
+    /// fluxes its update used through the two x faces of the block, per row: the low face's
+    /// of variable v at the row's first interior cell, the high face's at its last (the
+    /// shear-periodic faces' flux correction reads them).
+    pub faces: Option<Vec<f64>>,
 }
 
 /// Floors applied during a sweep, per fluid (density, pressure).
@@ -133,7 +138,7 @@ pub fn sweep_block(
         FluidKind::Adiabatic if fl.solver == Solver::Hllc => {
             let g = AdiabaticGas { gamma: fl.gamma };
             for_lines::<5>(b, fl, d, part, poll, |b, vars, lines| {
-                s.run_with(b, lines, |u, len, work| {
+                s.run_with(b, vars, lines, true, |u, len, work| {
                     godunov_lines(&g, limiter, u, len, vars, lines, dtdx, &mut work.godunov)
                 })
             })
@@ -141,7 +146,7 @@ pub fn sweep_block(
         FluidKind::Isothermal if fl.solver == Solver::Hllc => {
             let g = IsothermalGas { cs: fl.cs_iso };
             for_lines::<4>(b, fl, d, part, poll, |b, vars, lines| {
-                s.run_with(b, lines, |u, len, work| {
+                s.run_with(b, vars, lines, true, |u, len, work| {
                     godunov_lines(&g, limiter, u, len, vars, lines, dtdx, &mut work.godunov)
                 })
             })
@@ -209,14 +214,22 @@ impl LineSweep<'_> {
         aux: Option<(&[f64], [usize; 3])>,
     ) {
         let (limiter, dtdx) = (self.limiter, self.dtdx);
-        self.run_with(b, lines, |u, len, work| {
+        self.run_with(b, vars, lines, false, |u, len, work| {
             rtvd_lines(eos, limiter, u, len, vars, lines, dtdx, &mut work.rtvd, aux)
         });
     }
 
     /// Floors before (if asked), `kernel(u, vstride, work)`, floors after, on the set of
-    /// lines `lines`.
-    fn run_with(&mut self, b: &mut Block, lines: &Lines, kernel: impl FnOnce(&mut [f64], usize, &mut SweepWork)) {
+    /// lines `lines` (of block variables `vars`); the face fluxes recorded if asked
+    /// ([`SweepWork::faces`]) from the HLLC kernel's scratch (`godunov`) or the RTVD one's.
+    fn run_with(
+        &mut self,
+        b: &mut Block,
+        vars: &[usize],
+        lines: &Lines,
+        godunov: bool,
+        kernel: impl FnOnce(&mut [f64], usize, &mut SweepWork),
+    ) {
         let fs = self.fs;
         let g = b.geom.clone();
         if fs.on && fs.before {
@@ -226,10 +239,38 @@ impl LineSweep<'_> {
             });
         }
         kernel(&mut b.u, g.len, self.work);
+        if fs.d == 0 && self.work.faces.is_some() {
+            record_faces(&g, vars, lines, godunov, self.work);
+        }
         if fs.on {
             tile_runs(&g, fs.d, lines, 0, |r, _| {
                 floor_cells(b, fs.fl, r, fs.bcen, self.floors)
             });
+        }
+    }
+}
+
+/// Copies the fluxes through the x faces of the rows of an x sweep's set of lines `lines`
+/// from the kernel's scratch into [`SweepWork::faces`].
+fn record_faces(g: &BlockGeom, vars: &[usize], lines: &Lines, godunov: bool, work: &mut SweepWork) {
+    let (n0, nt0, len) = (g.n[0], g.nt[0], g.len);
+    let first = lines.base + lines.l0;
+    let rows = (lines.l1 - lines.l0 + nt0 - n0) / nt0;
+    let faces = work.faces.as_mut().expect("asked for");
+    for m in 0..rows {
+        let r = first + m * nt0;
+        // Lines count from `base`: the low face is the upper face of the cell before r.
+        let (lo, hi) = (r - 1 - lines.base, r + n0 - 1 - lines.base);
+        for (v, &bv) in vars.iter().enumerate() {
+            let f = |l: usize| {
+                if godunov {
+                    work.godunov.face_flux(v, l)
+                } else {
+                    work.rtvd.face_flux(v, l)
+                }
+            };
+            faces[bv * len + r] = f(lo);
+            faces[bv * len + r + n0 - 1] = f(hi);
         }
     }
 }

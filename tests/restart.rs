@@ -302,6 +302,32 @@ fn streaming_restart_is_bitwise_on_any_rank_count() {
 }
 
 #[test]
+fn shear_periodic_restart_is_bitwise_on_any_rank_count() {
+    // A 3D shearing wave through the shear-periodic faces (their shift is the shear
+    // accumulated to the checkpoint's time), continued from a 4-rank checkpoint.
+    restart_matrix(
+        "shearing_wave 3-D",
+        &problem("shearing_wave"),
+        "shearing_wave",
+        &[
+            "domain.n=[16,16,8]",
+            "domain.lo=[-0.5,-0.5,0.0]",
+            "domain.hi=[0.5,0.5,0.5]",
+            "domain.boundary=[\"periodic\",\"periodic\",\"periodic\"]",
+            "problem.waves=[-2,1,1]",
+            "problem.amplitude=0.05",
+            "time.t_end=1.5",
+            "output.checkpoint_dt=0.5",
+            "domain.blocks=[1,2,2]",
+        ],
+        4,
+        0,
+        &[(1, "[1,1,1]"), (2, "[2,2,1]"), (3, "[1,4,2]")],
+        false,
+    );
+}
+
+#[test]
 fn particle_restart_with_sticking_is_bitwise_on_any_rank_count() {
     for mode in ["radius", "cell"] {
         let m = format!("particles.sticking.mode=\"{mode}\"");

@@ -95,12 +95,24 @@ impl Config {
         }
         let n = &self.domain.n;
         if n.len() >= 2 && n[1] > 1 {
-            return input_err(format!(
-                "domain.n = {n:?}: [shearing_box] runs radial (x) and vertical (z) dimensions only, axisymmetric: \
-                 give the azimuthal dimension one cell, e.g. domain.n = [{}, 1, {}]",
-                n[0],
-                n.get(2).copied().unwrap_or(1)
-            ));
+            // An azimuthal dimension: shear-periodic radial faces and the shear advection.
+            if n[0] < 2 {
+                return input_err(format!(
+                    "domain.n = {n:?}: an azimuthal (y) dimension in [shearing_box] needs the radial one: give x more \
+                     than one cell"
+                ));
+            }
+            if self.boundaries()[1] != [Boundary::Periodic; 2] {
+                return input_err(
+                    "domain.boundary[1] must be \"periodic\" with [shearing_box]: the azimuthal direction is periodic",
+                );
+            }
+            if self.particles.is_some() {
+                return input_err(format!(
+                    "[particles] in [shearing_box] with an azimuthal dimension (domain.n = {n:?}) is not available yet: \
+                     their moves across the shear-periodic faces are not built; give y one cell for particle scenes"
+                ));
+            }
         }
         if sb.vertical_gravity && n.get(2).copied().unwrap_or(1) < 2 {
             return input_err(format!(

@@ -12,11 +12,13 @@
 //! A = [[0, 2Ω], [−(2−q)Ω, 0]] of (x, y), whose exponential is the epicycle at
 //! κ = Ω √(2(2−q)).
 //!
-//! `mod.rs` has the frame and the exact propagators of linear relaxation in it;
+//! `mod.rs` has the frame and the exact propagators of linear relaxation in it; `orbital.rs`
+//! the advection by the shear flow and the flux correction of shear-periodic faces;
 //! `source.rs` the frame's forces on the fluids of a block; `kicks.rs` the particle kicks
 //! with rotation and drag, alone and with back-reaction. Kernels: no MPI, no files.
 
 pub mod kicks;
+pub mod orbital;
 pub mod source;
 
 use crate::config::ShearingBoxCfg;

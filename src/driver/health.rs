@@ -181,6 +181,11 @@ impl Sim<'_> {
                 vmax[fi] = vmax[fi].max(vm);
             }
         }
+        if let Some(sb) = self.setup.cfg.shearing_box.as_ref().filter(|_| dom.shear_periodic) {
+            // The advection by the shear flow, its own split operator: at most cfl cells.
+            let frame = crate::disk::Frame::from_config(sb);
+            max_rate = max_rate.max(crate::disk::orbital::shear_rate(&frame, dom));
+        }
         let dt = if max_rate > 0.0 {
             self.setup.cfg.time.cfl / max_rate
         } else {

@@ -96,6 +96,11 @@ pub struct Sim<'c> {
     /// Buffers of the per-step reduction.
     red_local: Vec<f64>,
     red_global: Vec<f64>,
+    /// Scratch column of the shear advection.
+    shear_col: Vec<f64>,
+    /// Per local block: the fluxes of the last x sweep through its x faces, then their
+    /// remap from the opposite shear-periodic face in the ghosts beside them.
+    shear_flux: Vec<Vec<f64>>,
 }
 
 /// The counters of a run that a checkpoint keeps, so that a continued run numbers and times
@@ -176,12 +181,15 @@ impl<'c> Sim<'c> {
             run: RunState::default(),
             red_local: Vec::new(),
             red_global: Vec::new(),
+            shear_col: Vec::new(),
+            shear_flux: Vec::new(),
         }
     }
 
     /// Fills the ghosts of every active dimension, edges and corners included.
     pub fn fill_all_ghosts(&mut self) {
         let nvar = self.setup.fluids.nvar;
+        self.exch.set_shear_offset(self.shear_offset(self.t));
         for d in 0..3 {
             self.exch
                 .exchange(self.comm, d, true, &mut self.blocks, nvar, &self.signs[d]);

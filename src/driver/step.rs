@@ -32,6 +32,9 @@ impl Sim<'_> {
     /// kick and drift write the moved particles into the buffers of `keep` swapped in, so
     /// that the state a redo of the step needs costs no copy of its own.
     pub(super) fn advance_keeping(&mut self, dt: f64, keep: Option<&mut Vec<Particles>>) {
+        // Shear-periodic faces: their images are shifted by the shear accumulated to the
+        // state's time (t until the shear advection of this step, t + dt after it).
+        self.exch.set_shear_offset(self.shear_offset(self.t));
         if self.parts.is_some() {
             // Particles: first half kick with the gas at t, drift, migration.
             self.open_particles(dt, keep);
@@ -277,6 +280,10 @@ impl Sim<'_> {
         if nvar == 0 || dirs.is_empty() {
             return;
         }
+        if self.setup.dom.shear_periodic {
+            self.shear_sweeps(&dirs, dt);
+            return;
+        }
         let t0 = Instant::now();
         self.exch
             .exchange(self.comm, dirs[0], false, &mut self.blocks, nvar, &self.signs[dirs[0]]);
@@ -307,6 +314,95 @@ impl Sim<'_> {
             let ex = t1.elapsed().as_secs_f64() - inner_s;
             self.exchange_s += ex;
             self.sweep_s[d] += t0.elapsed().as_secs_f64() - ex;
+        }
+    }
+
+    /// The sweeps of a shearing box with an azimuthal dimension: along `dirs`, each after
+    /// its ghosts, with the advection by the background shear right after the y sweep on
+    /// even steps and right before it on odd ones (so that two steps are symmetric).
+    fn shear_sweeps(&mut self, dirs: &[usize], dt: f64) {
+        let nvar = self.setup.fluids.nvar;
+        let even = self.step.is_multiple_of(2);
+        for &d in dirs {
+            if d == 1 && !even {
+                self.shear_advection(dt);
+            }
+            let t0 = Instant::now();
+            self.exch
+                .exchange(self.comm, d, false, &mut self.blocks, nvar, &self.signs[d]);
+            let t1 = Instant::now();
+            let (setup, work, floors) = (&self.setup, &mut self.work, &mut self.floors);
+            if d == 0 {
+                // The fluxes through the blocks' x faces kept, for the correction below.
+                self.shear_flux.resize_with(self.blocks.len(), Vec::new);
+                for (b, f) in self.blocks.iter_mut().zip(self.shear_flux.iter_mut()) {
+                    f.resize(nvar * b.geom.len, 0.0);
+                    work.faces = Some(std::mem::take(f));
+                    sweep_blocks(
+                        setup,
+                        std::slice::from_mut(b),
+                        d,
+                        dt,
+                        Part::All,
+                        work,
+                        floors,
+                        &mut || {},
+                    );
+                    *f = work.faces.take().expect("set above");
+                }
+            } else {
+                sweep_blocks(setup, &mut self.blocks, d, dt, Part::All, work, floors, &mut || {});
+            }
+            let t2 = Instant::now();
+            if d == 0 {
+                // Each shear-periodic face takes the mean of its own flux and the remap of
+                // the flux through the opposite face: what leaves one face enters the other.
+                self.exch.shear_faces(self.comm, &mut self.shear_flux, 0..nvar);
+                let dtdx = dt / self.setup.dom.dx[0];
+                let nbx = self.setup.dec.nb[0];
+                for (b, f) in self.blocks.iter_mut().zip(&self.shear_flux) {
+                    let bx = b.geom.bidx[0];
+                    crate::disk::orbital::correct_face_fluxes(b, f, 0..nvar, dtdx, [bx == 0, bx + 1 == nbx]);
+                }
+            }
+            self.exchange_s += (t1 - t0).as_secs_f64() + t2.elapsed().as_secs_f64();
+            self.sweep_s[d] += (t2 - t1).as_secs_f64();
+            if d == 1 && even {
+                self.shear_advection(dt);
+            }
+        }
+    }
+
+    /// Every fluid variable moved along y with the background shear flow over `dt`
+    /// ([`crate::disk::orbital`]), after its y ghosts; the images across the shear-periodic
+    /// faces then lie at the shift of t + dt.
+    fn shear_advection(&mut self, dt: f64) {
+        let sb = self.setup.cfg.shearing_box.as_ref().expect("a shearing box");
+        let frame = crate::disk::Frame::from_config(sb);
+        let nvar = self.setup.fluids.nvar;
+        let t0 = Instant::now();
+        let depth = crate::disk::orbital::SHEAR_GHOSTS;
+        self.exch
+            .exchange_vars(self.comm, 1, false, &mut self.blocks, 0..nvar, depth, &self.signs[1]);
+        let t1 = Instant::now();
+        for b in self.blocks.iter_mut() {
+            crate::disk::orbital::advect(&frame, &self.setup.dom, b, 0..nvar, dt, &mut self.shear_col);
+        }
+        self.exch.set_shear_offset(self.shear_offset(self.t + dt));
+        self.exchange_s += (t1 - t0).as_secs_f64();
+        self.sweep_s[1] += t1.elapsed().as_secs_f64();
+    }
+
+    /// The shift in y, in cells, of the images across shear-periodic x faces at time `t`:
+    /// q Ω L_x t over the cell width, modulo the box (0 without such faces).
+    pub(super) fn shear_offset(&self, t: f64) -> f64 {
+        let dom = &self.setup.dom;
+        match &self.setup.cfg.shearing_box {
+            Some(sb) if dom.shear_periodic => {
+                let lx = dom.hi[0] - dom.lo[0];
+                (sb.q * sb.omega * lx * t / dom.dx[1]).rem_euclid(dom.n[1] as f64)
+            }
+            _ => 0.0,
         }
     }
 

@@ -68,12 +68,14 @@ mod burgers;
 mod checks;
 mod riemann;
 mod sedov;
+mod shearing_wave;
 mod smoluchowski;
 
 pub use burgers::*;
 pub use checks::{self_check, TORO_TESTS};
 pub use riemann::*;
 pub use sedov::*;
+pub use shearing_wave::*;
 pub use smoluchowski::*;
 
 const EPS: f64 = f64::EPSILON;

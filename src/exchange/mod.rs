@@ -16,6 +16,7 @@
 //! signs a boundary asks for; it imports only the mesh.
 
 pub mod particles;
+mod shear;
 
 use mpi::request::scope;
 use mpi::topology::SimpleCommunicator;
@@ -63,6 +64,10 @@ pub struct GhostExchange {
     pub messages: u64,
     /// Number of f64 values sent over MPI so far.
     pub values_sent: u64,
+    /// The shear-periodic x faces' part, when the domain has them.
+    shear: Option<shear::ShearPlan>,
+    /// Global ids of the local blocks.
+    local_ids: Vec<usize>,
 }
 
 /// A box of cells in ghost-inclusive block indices, per dimension [lo, hi).
@@ -81,8 +86,18 @@ impl GhostExchange {
             let plan = &mut plans[d];
             // Receives: for each local block and side, who provides the slab.
             let mut recv: std::collections::BTreeMap<usize, Vec<Slab>> = Default::default();
+            // Shear-periodic x faces are filled by the shear plan.
+            let wraps = |g: usize, side: usize| {
+                d == 0 && dom.shear_periodic && {
+                    let bx = dec.blocks[g].bidx[0];
+                    (side == 0 && bx == 0) || (side == 1 && bx + 1 == dec.nb[0])
+                }
+            };
             for (li, &g) in local.iter().enumerate() {
                 for side in 0..2 {
+                    if wraps(g, side) {
+                        continue;
+                    }
                     match dec.neighbour(dom, g, d, side) {
                         None => plan.physical.push((li, side, dom.bc[d][side])),
                         Some(nb) => {
@@ -105,6 +120,9 @@ impl GhostExchange {
                     continue;
                 }
                 for side in 0..2 {
+                    if wraps(g, side) {
+                        continue;
+                    }
                     if let Some(nb) = dec.neighbour(dom, g, d, side) {
                         if let Some(ls) = lidx(nb) {
                             send.entry(dec.owner[g]).or_default().push((g, side, ls));
@@ -139,7 +157,36 @@ impl GhostExchange {
             active: dom.active,
             messages: 0,
             values_sent: 0,
+            shear: dom.shear_periodic.then(|| shear::ShearPlan::new(dom, dec, rank)),
+            local_ids: local,
         }
+    }
+
+    /// Sets the shift in y, in cells, between a cell and its image across a shear-periodic
+    /// x face (the accumulated shear q Omega L_x t over the cell width): the image of (x, y)
+    /// beyond the high face is the cell at (x - L_x, y + offset). No effect without such faces.
+    pub fn set_shear_offset(&mut self, offset: f64) {
+        if let Some(p) = self.shear.as_mut() {
+            p.offset = offset;
+        }
+    }
+
+    /// Fills only the shear-periodic x faces' first ghost layer of `arrays` (variables
+    /// `vars`, interior rows), from the layer next to the opposite face remapped by the shear
+    /// offset: for arrays that hold a face's values in the cells beside it (the face fluxes
+    /// of a sweep). No effect without such faces.
+    pub fn shear_faces<T: AsRef<[f64]> + AsMut<[f64]>>(
+        &mut self,
+        comm: &SimpleCommunicator,
+        arrays: &mut [T],
+        vars: std::ops::Range<usize>,
+    ) {
+        self.fill_shear(comm, false, arrays, vars, 1);
+    }
+
+    /// The local index of local block `g` (global id).
+    fn local_index(&self, g: usize) -> usize {
+        self.local_ids.iter().position(|&b| b == g).expect("a local block")
     }
 
     /// Ghost layers along `e` that an exchange of `depth` layers fills (0 along inactive
@@ -358,6 +405,9 @@ impl GhostExchange {
             }
         }
         self.plans[d] = plan;
+        if d == 0 {
+            self.fill_shear(comm, corners, arrays, vars, depth);
+        }
     }
 }
 

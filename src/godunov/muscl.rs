@@ -115,6 +115,17 @@ pub struct GodunovWork {
     flux: Vec<f64>,
     /// Per packed cell: whether its update with the second-order fluxes is not admissible.
     bad: Vec<bool>,
+    /// The packing of the last call: cells per variable and first line read.
+    packed: (usize, usize),
+}
+
+impl GodunovWork {
+    /// The flux of sweep variable `v` through the upper face of line `l` (counted as in
+    /// [`Lines`]) that the last call's update used, for one-lane lines.
+    pub fn face_flux(&self, v: usize, l: usize) -> f64 {
+        let (m, first) = self.packed;
+        self.flux[v * m + l - first]
+    }
 }
 
 /// Advances lines `lines.l0 .. lines.l1` of the block array `u` (the fluid's variables
@@ -246,12 +257,14 @@ fn lines_lim<const N: usize, G: Gas<N>, L: Lim>(
     if ws.bad.len() < m {
         ws.bad.resize(m, false);
     }
+    ws.packed = (m, first);
     let GodunovWork {
         w: wv,
         wm,
         wp,
         flux,
         bad,
+        ..
     } = ws;
     let (wv, wm, wp, flux, bad) = (
         &mut wv[..N * m],

@@ -10,6 +10,8 @@
 //! Owns the geometry (domain, blocks, ghost-inclusive indexing, owners). A kernel layer: no
 //! MPI, no files, no physics; it imports only the configuration.
 
+pub mod remap;
+
 use crate::config::Config;
 pub use crate::config::{Boundary, NG};
 use crate::error::{input_err, RunError};
@@ -31,6 +33,10 @@ pub struct Domain {
     pub active: [bool; 3],
     /// Boundary kinds, per dimension and face (low, high).
     pub bc: [[Boundary; 2]; 3],
+    /// The x faces are shear-periodic (a shearing box with an azimuthal dimension): the
+    /// image across a radial face lies shifted in y by the accumulated shear, which the
+    /// caller hands the exchange and the particle moves.
+    pub shear_periodic: bool,
 }
 
 impl Domain {
@@ -54,6 +60,7 @@ impl Domain {
             dx,
             active,
             bc: cfg.boundaries(),
+            shear_periodic: cfg.shearing_box.is_some() && active[0] && active[1],
         }
     }
 
@@ -68,6 +75,7 @@ impl Domain {
             dx: n.map(|x| 1.0 / x as f64),
             active: n.map(|x| x > 1),
             bc: [[Boundary::Periodic; 2]; 3],
+            shear_periodic: false,
         }
     }
 

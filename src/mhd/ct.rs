@@ -264,6 +264,7 @@ mod tests {
             dx: [0, 1, 2].map(|d| (hi[d] - lo[d]) / n[d] as f64),
             active: n.map(|x| x > 1),
             bc: [[crate::mesh::Boundary::Periodic; 2]; 3],
+            shear_periodic: false,
         };
         let dec = Decomposition::new(&dom, Some(&[1, 1, 1][..dom.ndim]), 1).unwrap();
         let g = dec.blocks[0].clone();

@@ -768,6 +768,7 @@ mod tests {
             dx: [1.0 / n as f64, 1.0, 1.0],
             active: [true, false, false],
             bc: [[Boundary::Periodic; 2]; 3],
+            shear_periodic: false,
         }
     }
 

@@ -500,6 +500,7 @@ mod tests {
                 dx: [1.0 / n as f64, 1.0 / n as f64, 1.0],
                 active: [true, true, false],
                 bc: [[Boundary::Outflow; 2], [Boundary::Outflow; 2], [Boundary::Periodic; 2]],
+                shear_periodic: false,
             };
             let dec = Decomposition::new(&dom, Some(&[1, 1]), 1).unwrap();
             let g = &dec.blocks[0];

@@ -25,6 +25,7 @@ mod noh;
 mod nsh;
 mod orszag_tang;
 mod sedov;
+mod shearing_wave;
 mod shu_osher;
 mod sod;
 mod sound_wave;
@@ -66,6 +67,7 @@ pub const NAMES: &[&str] = &[
     "coagulation_box",
     "nsh",
     "streaming_mode",
+    "shearing_wave",
 ];
 
 /// Builds the problem the scene names, with its parameters checked.
@@ -82,6 +84,7 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "coagulation_box" => Box::new(coagulation_box::CoagulationBox::new(p, fluids, cfg)?),
         "nsh" => Box::new(nsh::Nsh::new(p, fluids, cfg)?),
         "streaming_mode" => Box::new(streaming::StreamingMode::new(p, fluids, cfg, dom)?),
+        "shearing_wave" => Box::new(shearing_wave::ShearingWave::new(p, fluids, cfg, dom)?),
         "orszag_tang" => Box::new(orszag_tang::OrszagTang::new(p, fluids, dom)?),
         "mhd_linear_wave" => Box::new(mhd_wave::MhdWave::new(p, fluids, dom)?),
         "cpaw" => Box::new(cpaw::Cpaw::new(p, fluids, dom)?),

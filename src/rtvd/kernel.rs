@@ -81,9 +81,18 @@ pub struct Workspace {
     /// Per packed cell: the velocity components before the step (fluids with a velocity
     /// bound).
     vel: Vec<f64>,
+    /// The packing of the last call: cells per variable and first line read.
+    packed: (usize, usize),
 }
 
 impl Workspace {
+    /// The flux of sweep variable `v` through the upper face of line `l` (counted as in
+    /// [`Lines`]) that the last call's update used, for one-lane lines.
+    pub fn face_flux(&self, v: usize, l: usize) -> f64 {
+        let (m, first) = self.packed;
+        self.flux[v * m + l - first]
+    }
+
     fn ensure(&mut self, n: usize) {
         if self.fr.len() < n {
             for a in [&mut self.fr1, &mut self.fl1, &mut self.fr, &mut self.fl, &mut self.flux] {
@@ -346,6 +355,7 @@ fn rtvd_lines_lim<const N: usize, E: LineFlux<N>, L: Lim>(
     let last = (nl - 1) * st + w;
     assert!(off.iter().all(|&o| o + last <= u.len()) && st >= w);
     ws.ensure(N * m);
+    ws.packed = (m, first);
     if E::POSITIVITY {
         ws.bad.resize(ws.bad.len().max(m), 0);
     }
