@@ -302,6 +302,29 @@ fn streaming_restart_is_bitwise_on_any_rank_count() {
 }
 
 #[test]
+fn streaming_3d_restart_is_bitwise_on_any_rank_count() {
+    // Particles through the shear-periodic faces with back-reaction, continued from a 4-rank
+    // checkpoint.
+    restart_matrix(
+        "streaming_3d, shear-periodic faces + back-reaction",
+        &problem("streaming_3d"),
+        "nsh",
+        &[
+            "domain.n=[16,16,16]",
+            "particles.init.count=4096",
+            "time.t_end=0.6",
+            "output.dt=0.2",
+            "output.checkpoint_dt=0.2",
+            "domain.blocks=[1,2,2]",
+        ],
+        4,
+        0,
+        &[(1, "[1,1,1]"), (2, "[2,2,1]"), (3, "[2,2,2]")],
+        true,
+    );
+}
+
+#[test]
 fn shear_periodic_restart_is_bitwise_on_any_rank_count() {
     // A 3D shearing wave through the shear-periodic faces (their shift is the shear
     // accumulated to the checkpoint's time), continued from a 4-rank checkpoint.

@@ -86,6 +86,42 @@ fn nsh_equilibrium_holds_for_ten_orbits() {
 }
 
 #[test]
+fn nsh_equilibrium_holds_with_an_azimuthal_dimension() {
+    // The box in x-y, 8 x 8 cells on 2 ranks cut [2, 2]: the particles drift along y with the
+    // shear flow, cross the shear-periodic radial faces shifted by q Omega L_x t, and deposit
+    // across them through halos that follow the shift; the gas is advected by the shear.
+    // A lattice of 2 x 2 particles per cell stays uniform under the shear, so NSH holds.
+    let mut report = vec![];
+    for eps in [0.2, 1.0, 3.0] {
+        for tau in [0.01, 0.1, 1.0] {
+            let dir = tmp();
+            let sets = [
+                format!("problem.epsilon={eps}"),
+                format!("problem.tau_s={tau}"),
+                "domain.n=[8,8]".to_string(),
+                "domain.lo=[-0.1,-0.1]".to_string(),
+                "domain.hi=[0.1,0.1]".to_string(),
+                "domain.boundary=[\"periodic\",\"periodic\"]".to_string(),
+                "particles.init.per_cell=[2,2]".to_string(),
+                "domain.blocks=[2,2]".to_string(),
+            ];
+            let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+            run_ok(2, &problem("nsh"), &sets, dir.path());
+            let e = nsh_error(dir.path(), eps, tau, 0.0);
+            report.push(format!("eps {eps} tau_s {tau}: {e:.2e}"));
+            assert!(
+                e < 1e-3,
+                "x-y box, eps {eps}, tau_s {tau}: a velocity {e:.3e} eta v_K off the NSH values"
+            );
+        }
+    }
+    println!(
+        "largest NSH velocity errors over 10 orbits in an x-y box (units of eta v_K):\n  {}",
+        report.join("\n  ")
+    );
+}
+
+#[test]
 fn stiff_drag_relaxes_to_the_nsh_drift_with_large_steps() {
     // tau_s = 1e-3 with dt = 0.02 / Omega (dt / t_s = 20): particles kicked by +-eta v_K
     // (each cell's dust momentum unchanged) are back at the NSH drift within the first output
@@ -191,7 +227,7 @@ fn bad_shearing_box_input_is_refused() {
         ("shearing_box.q=2.0", "shearing_box.q"),
         ("shearing_box.eta_vk=nan", "shearing_box.eta_vk"),
         ("shearing_box.speed=1.0", "speed"),
-        ("domain.n=[8,8,8]", "azimuthal"),
+        ("domain.n=[1,8,8]", "radial"),
         ("particles.stopping_time=0.5", "particles.stopping_time"),
         ("problem.tau_s=-1.0", "problem.tau_s"),
         ("problem.epsilon=0.0", "problem.epsilon"),
@@ -320,6 +356,32 @@ fn streaming_2d_is_the_same_on_any_decomposition() {
             "output.dt=0.2",
         ],
         &[(1, "[1,1,1]"), (2, "[2,1,1]"), (4, "[2,1,2]"), (4, "[1,1,4]")],
+        false,
+    );
+}
+
+#[test]
+fn streaming_3d_is_the_same_on_any_decomposition() {
+    // The 3D scene at 16^3 for a while: particles crossing the shear-periodic faces into
+    // blocks along y and z of other ranks, their halos across the shifted faces, the gas's
+    // remapped ghosts and flux correction, bit for bit on 1, 2 and 4 ranks.
+    matrix(
+        "streaming_3d",
+        &problem("streaming_3d"),
+        "nsh",
+        &[
+            "domain.n=[16,16,16]",
+            "particles.init.count=4096",
+            "time.t_end=0.6",
+            "output.dt=0.2",
+        ],
+        &[
+            (1, "[1,1,1]"),
+            (2, "[1,2,1]"),
+            (4, "[2,2,1]"),
+            (4, "[1,2,2]"),
+            (3, "[2,2,2]"),
+        ],
         false,
     );
 }

@@ -107,12 +107,6 @@ impl Config {
                     "domain.boundary[1] must be \"periodic\" with [shearing_box]: the azimuthal direction is periodic",
                 );
             }
-            if self.particles.is_some() {
-                return input_err(format!(
-                    "[particles] in [shearing_box] with an azimuthal dimension (domain.n = {n:?}) is not available yet: \
-                     their moves across the shear-periodic faces are not built; give y one cell for particle scenes"
-                ));
-            }
         }
         if sb.vertical_gravity && n.get(2).copied().unwrap_or(1) < 2 {
             return input_err(format!(

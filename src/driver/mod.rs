@@ -189,7 +189,6 @@ impl<'c> Sim<'c> {
     /// Fills the ghosts of every active dimension, edges and corners included.
     pub fn fill_all_ghosts(&mut self) {
         let nvar = self.setup.fluids.nvar;
-        self.exch.set_shear_offset(self.shear_offset(self.t));
         for d in 0..3 {
             self.exch
                 .exchange(self.comm, d, true, &mut self.blocks, nvar, &self.signs[d]);

@@ -21,7 +21,7 @@ use crate::fluid::{EN, MX};
 use crate::particles::backreaction as br;
 use crate::particles::kernel::Stencil1;
 use crate::particles::push::{
-    drift, kick_block, kick_drift_block, kick_drift_block_from, owner_block, place, KickPar, KickScratch, Place,
+    drift_sheared, kick_block, kick_drift_block, kick_drift_block_from, owner_block, place, KickPar, KickScratch, Place,
 };
 use crate::particles::sticking::{stick_cells, sticking_radius, Halo, StickWork, Sticking};
 use crate::particles::{Particle, Particles, RECORD};
@@ -53,6 +53,11 @@ pub struct PartSim {
     pub backreaction: bool,
     /// Per local block: neighbour blocks and the shift of positions into their frame.
     targets: Vec<Vec<(usize, [f64; 3])>>,
+    /// The y shift of the images across shear-periodic x faces at the particles' time
+    /// (0 without such faces).
+    pub(super) shear_dy: f64,
+    /// Scratch: the halo targets of one particle across those faces.
+    shear_targets: Vec<(usize, [f64; 3])>,
     /// Per local block: halo copies of neighbouring particles (unshifted, with the shift).
     halos: Vec<Vec<Halo>>,
     /// Hit-and-stick collisions (None: off).
@@ -165,6 +170,8 @@ impl PartSim {
             stick_s: 0.0,
             backreaction: pc.backreaction,
             targets,
+            shear_dy: 0.0,
+            shear_targets: Vec::new(),
             halos: vec![Vec::new(); nl],
             rho_d,
             lists: vec![Vec::new(); nl],
@@ -224,6 +231,8 @@ impl Sim<'_> {
     /// those that left their block, and every 16th step the sort by cell. With `keep` see
     /// [`Sim::advance_keeping`].
     pub(super) fn open_particles(&mut self, dt: f64, keep: Option<&mut Vec<Particles>>) {
+        let (dy0, dy1) = (self.shear_dy(self.t), self.shear_dy(self.t + dt));
+        self.parts.as_mut().unwrap().shear_dy = dy0;
         let ps = self.parts.as_ref().unwrap();
         if ps.backreaction || ps.par.frame.is_some() {
             if ps.backreaction {
@@ -234,9 +243,13 @@ impl Sim<'_> {
             }
             // (In a rotating frame the kick is not fused with the drift.)
             self.kick_all(0.5 * dt);
+            let shear = match (&self.setup.cfg.shearing_box, self.setup.dom.shear_periodic) {
+                (Some(sb), true) => sb.q * sb.omega,
+                _ => 0.0,
+            };
             let ps = self.parts.as_mut().unwrap();
             for p in ps.blocks.iter_mut() {
-                drift(&self.setup.dom, p, dt);
+                drift_sheared(&self.setup.dom, p, dt, shear);
             }
         } else {
             // Kick (the gas at the particles kept from the closing kick) and drift in one.
@@ -258,10 +271,18 @@ impl Sim<'_> {
                 }
             }
         }
+        // Positions at t + dt from here on.
+        self.parts.as_mut().unwrap().shear_dy = dy1;
         self.migrate();
         if self.sorts_particles() {
             self.sort_particles_by_cell();
         }
+    }
+
+    /// The y shift of the images across shear-periodic x faces at time `t`, a length in
+    /// [0, L_y) (0 without such faces).
+    fn shear_dy(&self, t: f64) -> f64 {
+        self.shear_offset(t) * self.setup.dom.dx[1]
     }
 
     /// The particles' closing half of a step: the second half kick with the gas at t + dt
@@ -507,7 +528,14 @@ impl Sim<'_> {
                 if !near {
                     continue;
                 }
-                for &(nb, shift) in &ps.targets[li] {
+                let mut targets = std::mem::take(&mut ps.shear_targets);
+                targets.clear();
+                targets.extend_from_slice(&ps.targets[li]);
+                if dom.shear_periodic {
+                    let b = ps.block_ids[li];
+                    crate::exchange::particles::shear_halo_targets(dom, dec, b, x, w, ps.shear_dy, &mut targets);
+                }
+                for &(nb, shift) in &targets {
                     let xs = [x[0] + shift[0], x[1] + shift[1], x[2] + shift[2]];
                     if !crate::exchange::particles::in_halo(dom, dec, nb, xs, w) {
                         continue;
@@ -522,6 +550,7 @@ impl Sim<'_> {
                         ps.out[k].extend_from_slice(&rec.to_words());
                     }
                 }
+                ps.shear_targets = targets;
             }
         }
         ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
@@ -604,7 +633,7 @@ impl Sim<'_> {
                 }
                 let mut x = [p.x[0][i], p.x[1][i], p.x[2][i]];
                 let mut v = [p.v[0][i], p.v[1][i], p.v[2][i]];
-                match place(dom, dec, &mut x, &mut v) {
+                match place(dom, dec, &mut x, &mut v, ps.shear_dy) {
                     Place::Lost => {
                         p.swap_remove(i);
                         ps.lost += 1;

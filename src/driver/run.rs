@@ -84,6 +84,9 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
     let comm = sim.comm;
     let rank = comm.rank();
     let talk = rank == 0 && !opts.quiet;
+    // Shear-periodic faces: the images at the shift of the state's time.
+    let offset = sim.shear_offset(sim.t);
+    sim.exch.set_shear_offset(offset);
     sim.fill_all_ghosts();
     let t_end = sim.setup.cfg.time.t_end;
     let max_steps = sim.setup.cfg.time.max_steps;

@@ -69,12 +69,20 @@ pub struct Peers {
 
 impl Peers {
     /// The neighbour ranks of `rank`'s blocks.
+    /// With shear-periodic x faces, a block at one of them also has every block at the
+    /// opposite face as a neighbour (the shift of the faces moves along y).
     pub fn new(dom: &Domain, dec: &Decomposition, rank: usize) -> Peers {
         let mut ranks: Vec<usize> = dec
             .local_blocks(rank)
             .into_iter()
-            .flat_map(|b| neighbour_blocks(dom, dec, b))
-            .map(|(nb, _)| dec.owner[nb])
+            .flat_map(|b| {
+                let mut nbs: Vec<usize> = neighbour_blocks(dom, dec, b).into_iter().map(|(nb, _)| nb).collect();
+                for side in 0..2 {
+                    nbs.extend(across_shear_face(dom, dec, b, side));
+                }
+                nbs
+            })
+            .map(|nb| dec.owner[nb])
             .filter(|&r| r != rank)
             .collect();
         ranks.sort_unstable();
@@ -159,11 +167,27 @@ impl Peers {
     }
 }
 
+/// The blocks at the domain's x face opposite to face `side` (0 low, 1 high) of block `b`,
+/// when that face of `b` is a shear-periodic face of the domain (none otherwise).
+pub fn across_shear_face(dom: &Domain, dec: &Decomposition, b: usize, side: usize) -> Vec<usize> {
+    let bx = dec.blocks[b].bidx[0];
+    let at = if side == 0 { bx == 0 } else { bx + 1 == dec.nb[0] };
+    if !dom.shear_periodic || !at {
+        return Vec::new();
+    }
+    let other = if side == 0 { dec.nb[0] - 1 } else { 0 };
+    (0..dec.blocks.len())
+        .filter(|&g| dec.blocks[g].bidx[0] == other)
+        .collect()
+}
+
 /// The neighbourhood of each local block for halo copies: (neighbour block seen from here,
-/// periodic shift of positions into that block's frame).
+/// periodic shift of positions into that block's frame). Images across shear-periodic x
+/// faces move with the shear and are found per particle ([`shear_halo_targets`]).
 pub fn halo_targets(dom: &Domain, dec: &Decomposition, block: usize) -> Vec<(usize, [f64; 3])> {
     neighbour_blocks(dom, dec, block)
         .into_iter()
+        .filter(|(_, s)| !(dom.shear_periodic && s[0] != 0))
         .map(|(nb, s)| {
             // `nb` lies beyond the domain edge on the `s` side of `block`: our particles
             // appear there shifted by -s domain lengths.
@@ -184,4 +208,43 @@ pub fn in_halo(dom: &Domain, dec: &Decomposition, b: usize, x: [f64; 3], w: [i64
         let (lo, hi) = (g.off[d] as i64, (g.off[d] + g.n[d]) as i64);
         c >= lo - w[d] && c < hi + w[d]
     })
+}
+
+/// The halo copies of a particle at `x` of block `b` across the shear-periodic x faces of
+/// the domain, whose images lie shifted by ±`shear_dy` in y: every (block, shift) whose halo
+/// of `w` cells holds the image (periodic images along y and z included), appended to `out`.
+pub fn shear_halo_targets(
+    dom: &Domain,
+    dec: &Decomposition,
+    b: usize,
+    x: [f64; 3],
+    w: [i64; 3],
+    shear_dy: f64,
+    out: &mut Vec<(usize, [f64; 3])>,
+) {
+    let len = [0, 1, 2].map(|d| dom.hi[d] - dom.lo[d]);
+    let periodic_z = dom.active[2] && dom.bc[2] == [crate::mesh::Boundary::Periodic; 2];
+    let zs: &[f64] = if periodic_z { &[0.0, -1.0, 1.0] } else { &[0.0] };
+    for side in 0..2 {
+        // Through the high face the image is at (x - L_x, y + dy), through the low one at
+        // (x + L_x, y - dy).
+        let (sx, sy) = if side == 1 {
+            (-len[0], shear_dy)
+        } else {
+            (len[0], -shear_dy)
+        };
+        for nb in across_shear_face(dom, dec, b, side) {
+            // (The shift, in [0, L_y), can take the image past either y face: several periodic
+            // images along y may lie in a halo.)
+            for ky in [0.0, -1.0, 1.0, -2.0, 2.0] {
+                for &kz in zs {
+                    let shift = [sx, sy + ky * len[1], kz * len[2]];
+                    let xs = [x[0] + shift[0], x[1] + shift[1], x[2] + shift[2]];
+                    if in_halo(dom, dec, nb, xs, w) && !out.contains(&(nb, shift)) {
+                        out.push((nb, shift));
+                    }
+                }
+            }
+        }
+    }
 }

@@ -619,9 +619,24 @@ pub fn kick_drift_block_from(
 
 /// Moves every particle of `p` by `dt` along the active dimensions.
 pub fn drift(dom: &Domain, p: &mut Particles, dt: f64) {
+    drift_sheared(dom, p, dt, 0.0);
+}
+
+/// [`drift`] in a shearing box whose velocities are relative to the shear flow −`shear` x ŷ
+/// (`shear` = qΩ): y moves by (v_y − qΩ x̄) dt with x̄ the mean radius over the drift (exact,
+/// x changing linearly), when y is active.
+pub fn drift_sheared(dom: &Domain, p: &mut Particles, dt: f64, shear: f64) {
     p.invalidate();
+    if shear != 0.0 && dom.active[1] {
+        let vx = if dom.active[0] { &p.v[0][..] } else { &[] };
+        let (xs, ys) = p.x.split_at_mut(1);
+        for (i, (y, v)) in ys[0].iter_mut().zip(&p.v[1]).enumerate() {
+            let xm = xs[0][i] + 0.5 * vx.get(i).copied().unwrap_or(0.0) * dt;
+            *y += (v - shear * xm) * dt;
+        }
+    }
     for d in 0..3 {
-        if dom.active[d] {
+        if dom.active[d] && !(shear != 0.0 && d == 1) {
             for (x, v) in p.x[d].iter_mut().zip(&p.v[d]) {
                 *x += v * dt;
             }
@@ -639,9 +654,19 @@ pub enum Place {
 }
 
 /// Applies the domain boundaries to a particle (periodic: wrap; reflecting: mirror position
-/// and velocity; outflow: lost) and returns the block that owns it.
-pub fn place(dom: &Domain, dec: &Decomposition, x: &mut [f64; 3], v: &mut [f64; 3]) -> Place {
+/// and velocity; outflow: lost) and returns the block that owns it. `shear_dy` is the y shift
+/// of shear-periodic x faces ([`Domain::shear_periodic`]): a particle that leaves through the
+/// high x face comes in at the low one shifted by +`shear_dy` in y, and the other way round.
+pub fn place(dom: &Domain, dec: &Decomposition, x: &mut [f64; 3], v: &mut [f64; 3], shear_dy: f64) -> Place {
     let mut bidx = [0usize; 3];
+    if dom.shear_periodic && (x[0] < dom.lo[0] || x[0] >= dom.hi[0]) {
+        let ly = dom.hi[1] - dom.lo[1];
+        let y = x[1] + if x[0] >= dom.hi[0] { shear_dy } else { -shear_dy };
+        x[1] = dom.lo[1] + (y - dom.lo[1]).rem_euclid(ly);
+        if x[1] >= dom.hi[1] {
+            x[1] = dom.lo[1];
+        }
+    }
     for d in 0..3 {
         if !dom.active[d] {
             continue;
