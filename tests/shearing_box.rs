@@ -385,3 +385,30 @@ fn streaming_3d_is_the_same_on_any_decomposition() {
         false,
     );
 }
+
+#[test]
+fn the_summary_reports_the_load_of_the_ranks() {
+    // The slowest rank's work over the mean (printed, never asserted against a time): 1 on
+    // one rank, at least 1 and finite on two.
+    for ranks in [1, 2] {
+        let dir = tmp();
+        run_ok(
+            ranks,
+            &problem("streaming_2d"),
+            &["domain.n=[32,1,32]", "particles.init.count=1024", "time.t_end=0.2"],
+            dir.path(),
+        );
+        let s = summary(dir.path());
+        let l = &s["load"];
+        println!("{ranks} rank(s): load {l}");
+        for k in ["imbalance_first", "imbalance_last", "imbalance_run"] {
+            let v = l[k].as_f64().unwrap_or_else(|| panic!("load.{k} missing: {l}"));
+            assert!(v.is_finite() && v >= 1.0 - 1e-12, "load.{k} = {v}");
+            if ranks == 1 {
+                assert_eq!(v, 1.0, "one rank: load.{k}");
+            }
+        }
+        let (mx, mean) = (l["work_s_max"].as_f64().unwrap(), l["work_s_mean"].as_f64().unwrap());
+        assert!(mean > 0.0 && mx >= mean, "work max {mx}, mean {mean}");
+    }
+}

@@ -98,6 +98,8 @@ pub struct Sim<'c> {
     red_global: Vec<f64>,
     /// Scratch column of the shear advection.
     shear_col: Vec<f64>,
+    /// This rank's work per step over this run (not kept in checkpoints).
+    pub(super) load: summary::LoadStats,
     /// Per local block: the fluxes of the last x sweep through its x faces, then their
     /// remap from the opposite shear-periodic face in the ghosts beside them.
     shear_flux: Vec<Vec<f64>>,
@@ -183,6 +185,7 @@ impl<'c> Sim<'c> {
             red_global: Vec::new(),
             shear_col: Vec::new(),
             shear_flux: Vec::new(),
+            load: Default::default(),
         }
     }
 

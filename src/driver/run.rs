@@ -284,6 +284,7 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
             land = true;
         }
         let t_step = Instant::now();
+        let ex0 = sim.exchange_s;
         match snapshot.as_mut() {
             Some(snap) => {
                 snap.save(&mut sim);
@@ -293,6 +294,7 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
             None => sim.advance(dt),
         }
         step_wall = t_step.elapsed().as_secs_f64();
+        sim.load.record(step_wall - (sim.exchange_s - ex0));
         sim.run.dt_last = dt;
         sim.t = if land { target } else { sim.t + dt };
         sim.step += 1;

@@ -81,6 +81,69 @@ pub struct Summary {
     pub sweep_s: [f64; 3],
     /// Cell updates per wall second of the steps alone (outputs excluded).
     pub cell_updates_per_s_steps: f64,
+    /// The load of the ranks over this run's steps.
+    pub load: LoadSummary,
+}
+
+/// The work of the ranks: each rank's wall time in its steps less its time in ghost
+/// exchanges and particle messages (where a rank waits for its neighbours), the slowest
+/// rank's over the mean: 1 when the work is shared evenly.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct LoadSummary {
+    /// Over the first ten steps of this run.
+    pub imbalance_first: f64,
+    /// Over the last ten steps.
+    pub imbalance_last: f64,
+    /// Over all its steps.
+    pub imbalance_run: f64,
+    /// The slowest rank's work over the run, in seconds.
+    pub work_s_max: f64,
+    /// The mean over the ranks.
+    pub work_s_mean: f64,
+}
+
+/// The per-step work of this rank ([`LoadSummary`]): the first and the last ten steps and
+/// the sum.
+#[derive(Debug, Clone, Default)]
+pub struct LoadStats {
+    first: Vec<f64>,
+    last: std::collections::VecDeque<f64>,
+    total: f64,
+}
+
+impl LoadStats {
+    /// Counts the work of one step.
+    pub fn record(&mut self, work: f64) {
+        if self.first.len() < 10 {
+            self.first.push(work);
+        }
+        if self.last.len() == 10 {
+            self.last.pop_front();
+        }
+        self.last.push_back(work);
+        self.total += work;
+    }
+
+    /// The ranks' figures (collective).
+    fn summary(&self, comm: &SimpleCommunicator) -> LoadSummary {
+        let local = [
+            self.first.iter().sum::<f64>(),
+            self.last.iter().sum::<f64>(),
+            self.total,
+        ];
+        let (mut mx, mut sm) = ([0.0f64; 3], [0.0f64; 3]);
+        comm.all_reduce_into(&local[..], &mut mx[..], SystemOperation::max());
+        comm.all_reduce_into(&local[..], &mut sm[..], SystemOperation::sum());
+        let n = comm.size() as f64;
+        let ratio = |k: usize| if sm[k] > 0.0 { mx[k] / (sm[k] / n) } else { 1.0 };
+        LoadSummary {
+            imbalance_first: ratio(0),
+            imbalance_last: ratio(1),
+            imbalance_run: ratio(2),
+            work_s_max: mx[2],
+            work_s_mean: sm[2] / n,
+        }
+    }
 }
 
 impl Summary {
@@ -313,6 +376,7 @@ impl Sim<'_> {
             } else {
                 0.0
             },
+            load: self.load.summary(self.comm),
         };
         summary
     }
