@@ -433,6 +433,14 @@ pub struct ShearingBoxCfg {
     /// The star's vertical gravity g_z = −Ω² z on gas and particles (stratified runs).
     #[serde(default)]
     pub vertical_gravity: bool,
+    /// With vertical gravity: keep the isothermal gas's hydrostatic balance to round-off by
+    /// subtracting each step's residual of the hydrostatic column (default true).
+    #[serde(default = "yes")]
+    pub balanced: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_q() -> f64 {

@@ -17,6 +17,7 @@
 //! `source.rs` the frame's forces on the fluids of a block; `kicks.rs` the particle kicks
 //! with rotation and drag, alone and with back-reaction. Kernels: no MPI, no files.
 
+pub mod hydrostatic;
 pub mod kicks;
 pub mod orbital;
 pub mod source;

@@ -19,6 +19,7 @@
 pub mod agree;
 pub mod checkpoint;
 pub mod health;
+mod hydrostatic;
 pub mod particle_step;
 pub mod run;
 pub mod step;
@@ -98,6 +99,8 @@ pub struct Sim<'c> {
     red_global: Vec<f64>,
     /// Scratch column of the shear advection.
     shear_col: Vec<f64>,
+    /// The reference columns of the hydrostatic balance (empty without vertical gravity).
+    hydro: Vec<hydrostatic::Column>,
     /// This rank's work per step over this run (not kept in checkpoints).
     pub(super) load: summary::LoadStats,
     /// Per local block: the fluxes of the last x sweep through its x faces, then their
@@ -156,6 +159,7 @@ impl<'c> Sim<'c> {
         let base = setup.cfg.output.base_name(&setup.cfg.problem.name).to_string();
         let nf = setup.fluids.list.len();
         let parts = setup.cfg.particles.as_ref().map(|_| PartSim::new(&setup, rank));
+        let hydro = hydrostatic::columns(&setup);
         Sim {
             comm,
             rank,
@@ -186,6 +190,7 @@ impl<'c> Sim<'c> {
             shear_col: Vec::new(),
             shear_flux: Vec::new(),
             load: Default::default(),
+            hydro,
         }
     }
 

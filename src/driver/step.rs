@@ -59,6 +59,9 @@ impl Sim<'_> {
             // Particles: second half kick with the gas at t + dt, collisions.
             self.close_particles(dt);
         }
+        // A stratified box: the change of the hydrostatic column over the step subtracted
+        // (after the kicks, which with back-reaction give the gas its frame forces).
+        self.balance_hydrostatic(dt);
     }
 
     /// The forces of a shearing box's frame on the interior cells of every fluid over `h`

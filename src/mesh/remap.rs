@@ -33,7 +33,8 @@ pub fn shifted_average(f: impl Fn(isize) -> f64, j: isize, s: f64) -> f64 {
         return f1;
     }
     let (d1, d2) = (mc_slope(f0, f1, f2), mc_slope(f1, f2, f3));
-    (1.0 - phi) * f1 + phi * f2 + 0.5 * phi * (1.0 - phi) * (d1 - d2)
+    // (As f1 + phi (f2 - f1): a uniform row stays the same bits.)
+    f1 + phi * (f2 - f1) + 0.5 * phi * (1.0 - phi) * (d1 - d2)
 }
 
 #[cfg(test)]

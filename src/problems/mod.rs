@@ -29,6 +29,7 @@ mod shearing_wave;
 mod shu_osher;
 mod sod;
 mod sound_wave;
+mod stratified;
 mod streaming;
 mod woodward_colella;
 
@@ -68,6 +69,7 @@ pub const NAMES: &[&str] = &[
     "nsh",
     "streaming_mode",
     "shearing_wave",
+    "stratified",
 ];
 
 /// Builds the problem the scene names, with its parameters checked.
@@ -85,6 +87,7 @@ pub fn create(cfg: &Config, fluids: &Fluids, dom: &Domain) -> Result<Box<dyn Pro
         "nsh" => Box::new(nsh::Nsh::new(p, fluids, cfg)?),
         "streaming_mode" => Box::new(streaming::StreamingMode::new(p, fluids, cfg, dom)?),
         "shearing_wave" => Box::new(shearing_wave::ShearingWave::new(p, fluids, cfg, dom)?),
+        "stratified" => Box::new(stratified::Stratified::new(p, fluids, cfg, dom)?),
         "orszag_tang" => Box::new(orszag_tang::OrszagTang::new(p, fluids, dom)?),
         "mhd_linear_wave" => Box::new(mhd_wave::MhdWave::new(p, fluids, dom)?),
         "cpaw" => Box::new(cpaw::Cpaw::new(p, fluids, dom)?),
