@@ -101,6 +101,33 @@ fn dust_in_gas_3d_tsc() {
     );
 }
 
+/// Back-reaction with the TSC kernel in 3D: 27-cell deposits across block and rank corners,
+/// periodic images on every face.
+#[test]
+fn dust_in_gas_3d_tsc_backreaction() {
+    let sets = [
+        "domain.n=[16,16,16]",
+        "domain.lo=[0.0,0.0,0.0]",
+        "domain.hi=[1.0,1.0,1.0]",
+        "domain.boundary=[\"periodic\",\"periodic\",\"periodic\"]",
+        "particles.kernel=\"tsc\"",
+        "particles.init.count=2000",
+        "particles.init.mass=2e-5",
+        "particles.init.velocity_spread=2.0",
+        "particles.backreaction=true",
+        "time.t_end=0.5",
+        "particles.sticking.mode=\"none\"",
+    ];
+    matrix(
+        "dust_in_gas 16^3 TSC, back-reaction",
+        &problem("dust_in_gas"),
+        "dust_in_gas",
+        &sets,
+        &[(1, "[1,1,1]"), (2, "[2,1,2]"), (3, "[2,2,2]"), (4, "[1,4,2]")],
+        false,
+    );
+}
+
 /// A sound wave of relative amplitude 0.1 along the diagonal, with drag (t_s = 0.02): the
 /// particles sample a gas velocity that varies over the blocks and in time.
 #[test]

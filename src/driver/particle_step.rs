@@ -19,7 +19,7 @@ use crate::config::FluidKind;
 use crate::exchange::particles::Peers;
 use crate::fluid::{EN, MX};
 use crate::particles::backreaction as br;
-use crate::particles::kernel::Stencil1;
+use crate::particles::kick_list::{AtParticle, CellTable, KickList, HALO};
 use crate::particles::push::{
     drift_sheared, kick_block, kick_drift_block, kick_drift_block_from, owner_block, place, KickPar, KickScratch, Place,
 };
@@ -83,14 +83,11 @@ pub struct PartSim {
     /// Per local block: dust density and momentum deposited by the particles (block layout,
     /// [`br::DUST_VARS`] arrays).
     rho_d: Vec<Vec<f64>>,
-    /// Per local block: own particles followed by the halo copies, and their id order.
-    lists: Vec<Vec<Particle>>,
-    orders: Vec<Vec<usize>>,
-    stencils: Vec<Vec<[Stencil1; 3]>>,
+    /// Per local block: own particles and the halo copies in the deposit order.
+    kick_lists: Vec<KickList>,
+    /// The gas and dust per cell of the block being kicked.
+    table: CellTable,
     order: Vec<usize>,
-    dmom: Vec<[f64; 4]>,
-    /// The deposit order's keys (global cell, id) of each list entry.
-    order_keys: Vec<(u64, u64)>,
     vel: KickScratch,
     keys: Vec<u64>,
 }
@@ -174,13 +171,10 @@ impl PartSim {
             shear_targets: Vec::new(),
             halos: vec![Vec::new(); nl],
             rho_d,
-            lists: vec![Vec::new(); nl],
-            orders: vec![Vec::new(); nl],
-            stencils: vec![Vec::new(); nl],
+            kick_lists: vec![KickList::default(); nl],
+            table: CellTable::default(),
             order: Vec::new(),
             keys: Vec::new(),
-            dmom: Vec::new(),
-            order_keys: Vec::new(),
             vel: Default::default(),
             needs_gas: par.gas.is_some(),
             par,
@@ -383,92 +377,43 @@ impl Sim<'_> {
             blocks,
             halos,
             rho_d,
-            lists,
-            orders,
-            stencils,
-            dmom,
-            order_keys,
+            kick_lists,
+            table,
             ..
         } = self.parts.as_mut().unwrap();
         let gas = par.gas.as_ref().expect("back-reaction needs a gas");
         let vol = dom.cell_volume();
-        // 1. Per block: own particles then halo copies, their stencils and id order (positions
-        // do not change during the kick); the dust density and momentum they deposit into the
-        // interior cells, in id order; then their ghosts.
+        // 1. Per block: own particles then halo copies in the deposit order with their
+        // stencils (positions do not change during the kick); the dust density and momentum
+        // they deposit into the interior cells; then their ghosts.
         for li in 0..blocks.len() {
             let g = &self.blocks[li].geom;
-            let (list, order, st) = (&mut lists[li], &mut orders[li], &mut stencils[li]);
-            list.clear();
-            list.extend((0..blocks[li].len()).map(|i| blocks[li].get(i)));
-            list.extend(halos[li].iter().map(|h| {
-                let mut p = h.p;
-                p.x = [0, 1, 2].map(|d| p.x[d] + h.shift[d]);
-                p
-            }));
-            br::cell_order(dom, list, order, order_keys);
-            st.clear();
-            st.extend(list.iter().map(|p| br::local_stencils(dom, par.kernel, p.x, g)));
+            let kl = &mut kick_lists[li];
+            kl.build(dom, par.kernel, g, &blocks[li], &halos[li]);
             let rd = &mut rho_d[li];
             rd.fill(0.0);
-            for &i in order.iter() {
-                br::deposit_dust(g, &st[i], &list[i], vol, rd);
-            }
+            kl.deposit_dust(g, vol, rd);
         }
         for d in 0..3 {
             self.exch
                 .exchange(comm, d, true, rho_d, br::DUST_VARS, &br::dust_signs(d));
         }
         // 2. Kicks of own and halo particles from the same gas state; 3. deposits of what
-        // they gained, with the opposite sign, into the gas, in id order.
+        // they gained, with the opposite sign, into the gas, in the list's order.
+        let epstein = par.law == crate::particles::DragLaw::Epstein;
+        // In a shearing box (one stopping time: Epstein drag with back-reaction is refused
+        // there) the kick's constants once per kick.
+        let ck = par
+            .frame
+            .map(|fr| (fr, crate::disk::kicks::CoupledKick::new(&fr, par.t_stop, h)));
+        let dk = br::DispersedKick::new(par.t_stop, h);
         for li in 0..blocks.len() {
             let b = &mut self.blocks[li];
-            let g = b.geom.clone();
-            let nloc = blocks[li].len();
-            let (list, order, st) = (&lists[li], &orders[li], &stencils[li]);
-            dmom.clear();
-            // In a shearing box (one stopping time: Epstein drag with back-reaction is refused
-            // there) the kick's constants once per block.
-            let ck = par
-                .frame
-                .map(|fr| (fr, crate::disk::kicks::CoupledKick::new(&fr, par.t_stop, h)));
-            for (i, p) in list.iter().enumerate() {
-                let (rho_g, u, cs) = crate::particles::push::gas_at(b, gas, par.field, &st[i], true);
-                let (rd, vbar) = br::dust_at(&g, &st[i], &rho_d[li], p.v);
-                let eps = rd / rho_g;
-                let ts = match par.law {
-                    crate::particles::DragLaw::Epstein => par.epstein_time(p.grain_mass, rho_g, cs),
-                    _ => par.t_stop,
-                };
-                let v1: [f64; 3] = if let Some((fr, ck)) = &ck {
-                    // The frame's terms act on particle, dust and gas within the kick; the gas
-                    // gets only the drag's share (its own frame forces come with the kick).
-                    let a = crate::particles::rotating::accel_at(par, fr, p.x[2]);
-                    let f = [fr.pressure_force(), 0.0, fr.gravity_z(p.x[2])];
-                    let (v1, iv) = ck.kick(p.v, vbar, u, a, f, eps);
-                    let (j, work) = crate::disk::kicks::drag_share(fr, p.v, v1, iv, a, h);
-                    dmom.push([p.mass * j[0], p.mass * j[1], p.mass * j[2], p.mass * work]);
-                    v1
-                } else {
-                    let v1: [f64; 3] = std::array::from_fn(|q| {
-                        br::coupled_kick_dispersed(p.v[q], vbar[q], u[q], par.accel[q], ts, eps, h)
-                    });
-                    // What the drag took from the gas: the particle's gain less the external
-                    // acceleration's impulse and work.
-                    let vm: [f64; 3] = std::array::from_fn(|q| {
-                        br::kick_mean_velocity(p.v[q], vbar[q], u[q], par.accel[q], ts, eps, h)
-                    });
-                    dmom.push(br::drag_gain(p, v1, par.accel, h, vm));
-                    v1
-                };
-                if i < nloc {
-                    for q in 0..3 {
-                        blocks[li].v[q][i] = v1[q];
-                    }
-                }
-            }
+            let kl = &kick_lists[li];
+            table.fill(b, gas, par.field, &rho_d[li], epstein);
             if let Some(fr) = &par.frame {
-                // The frame's forces on the gas, coupled to the cell's dust (before the
-                // deposits, from the same state as the kicks).
+                // The frame's forces on the gas, coupled to the cell's dust, from the state the
+                // kicks read (the table holds it).
                 crate::disk::source::gas_frame_kick(
                     fr,
                     dom,
@@ -480,21 +425,44 @@ impl Sim<'_> {
                     h,
                 );
             }
-            for &i in order {
-                let dm = dmom[i];
-                // (The momenta and the energy are consecutive variables.)
-                if gas.nvar > EN {
-                    let v = [-dm[0] / vol, -dm[1] / vol, -dm[2] / vol, -dm[3] / vol];
-                    br::deposit_vars(&g, &st[i], v, &mut b.u, gas.var0 + MX);
+            let own = &mut blocks[li];
+            let g = b.geom.clone();
+            let kick = |e: usize, at: AtParticle| -> [f64; 4] {
+                let (v, mass) = (kl.v[e], kl.mass[e]);
+                let eps = at.rho_d / at.rho_g;
+                let (vbar, u) = (at.vbar, at.u);
+                let (v1, gain) = if let Some((fr, ck)) = &ck {
+                    // The frame's terms act on particle, dust and gas within the kick; the gas
+                    // gets only the drag's share (its own frame forces come with the kick).
+                    let a = crate::particles::rotating::accel_at(par, fr, kl.z[e]);
+                    let f = [fr.pressure_force(), 0.0, fr.gravity_z(kl.z[e])];
+                    let (v1, iv) = ck.kick(v, vbar, u, a, f, eps);
+                    let (j, work) = crate::disk::kicks::drag_share(fr, v, v1, iv, a, h);
+                    (v1, [mass * j[0], mass * j[1], mass * j[2], mass * work])
                 } else {
-                    br::deposit_vars(
-                        &g,
-                        &st[i],
-                        [-dm[0] / vol, -dm[1] / vol, -dm[2] / vol],
-                        &mut b.u,
-                        gas.var0 + MX,
-                    );
+                    let (v1, vm) = if epstein {
+                        let ts = par.epstein_time(kl.grain_mass[e], at.rho_g, at.cs);
+                        br::DispersedKick::new(ts, h).kick(v, vbar, u, par.accel, eps)
+                    } else {
+                        dk.kick(v, vbar, u, par.accel, eps)
+                    };
+                    // What the drag took from the gas: the particle's gain less the external
+                    // acceleration's impulse and work.
+                    (v1, br::drag_gain(mass, v, v1, par.accel, h, vm))
+                };
+                let i = kl.src[e];
+                if i != HALO {
+                    for q in 0..3 {
+                        own.v[q][i as usize] = v1[q];
+                    }
                 }
+                gain
+            };
+            // (The momenta and the energy are consecutive variables.)
+            if gas.nvar > EN {
+                kl.kick_each::<4>(&g, table, vol, &mut b.u, gas.var0 + MX, kick);
+            } else {
+                kl.kick_each::<3>(&g, table, vol, &mut b.u, gas.var0 + MX, kick);
             }
         }
     }
@@ -530,12 +498,11 @@ impl Sim<'_> {
                 }
                 let mut targets = std::mem::take(&mut ps.shear_targets);
                 targets.clear();
-                targets.extend_from_slice(&ps.targets[li]);
                 if dom.shear_periodic {
                     let b = ps.block_ids[li];
                     crate::exchange::particles::shear_halo_targets(dom, dec, b, x, w, ps.shear_dy, &mut targets);
                 }
-                for &(nb, shift) in &targets {
+                for &(nb, shift) in ps.targets[li].iter().chain(&targets) {
                     let xs = [x[0] + shift[0], x[1] + shift[1], x[2] + shift[2]];
                     if !crate::exchange::particles::in_halo(dom, dec, nb, xs, w) {
                         continue;

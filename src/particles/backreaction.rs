@@ -12,8 +12,8 @@
 //!
 //! Deposits are sums over particles; to give the same bits on any decomposition, each block
 //! sums into its interior cells only, over its own particles and halo copies of those of
-//! its neighbours whose kernels reach in, always in the order of (global cell, id)
-//! ([`cell_order`]).
+//! its neighbours whose kernels reach in, always in the order of (the stencil's first
+//! cell, id) ([`super::kick_list`]).
 
 use super::kernel::{Stencil1, FLAT};
 use super::{Kernel, Particle};
@@ -65,19 +65,93 @@ pub fn kick_mean_velocity(v: f64, vbar: f64, u: f64, a: f64, t_s: f64, eps: f64,
     vcm + w / k + (v - vbar) * g(h / t_s)
 }
 
-/// The momentum (3 components) and kinetic energy the drag gave particle `p` in a kick of
-/// length `h` to the velocity `v1` under the external acceleration `a`, `vmean` the mean
+/// The momentum (3 components) and kinetic energy the drag gave a particle of mass `m` in a
+/// kick of length `h` from `v0` to `v1` under the external acceleration `a`, `vmean` the mean
 /// velocity over the kick ([`kick_mean_velocity`]): the change of the particle's momentum
 /// and kinetic energy less the impulse m a h and the work m a·vmean h of the acceleration.
 /// The gas receives the opposite (without acceleration: exactly the particle's change).
 #[inline]
-pub fn drag_gain(p: &Particle, v1: [f64; 3], a: [f64; 3], h: f64, vmean: [f64; 3]) -> [f64; 4] {
-    let dp = [0, 1, 2].map(|q| p.mass * (v1[q] - p.v[q] - a[q] * h));
-    let de = 0.5
-        * p.mass
-        * ((v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]) - (p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]))
-        - p.mass * h * (a[0] * vmean[0] + a[1] * vmean[1] + a[2] * vmean[2]);
+pub fn drag_gain(m: f64, v0: [f64; 3], v1: [f64; 3], a: [f64; 3], h: f64, vmean: [f64; 3]) -> [f64; 4] {
+    let dp = [0, 1, 2].map(|q| m * (v1[q] - v0[q] - a[q] * h));
+    let de =
+        0.5 * m * ((v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]) - (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]))
+            - m * h * (a[0] * vmean[0] + a[1] * vmean[1] + a[2] * vmean[2]);
     [dp[0], dp[1], dp[2], de]
+}
+
+/// [`coupled_kick_dispersed`] and [`kick_mean_velocity`] of the three components at once,
+/// with what does not depend on the particle formed once per kick: the deviation's decay
+/// exp(−h/t_s) and its mean. Per particle only the pair's rate (1 + eps)/t_s needs an
+/// exponential, one for all components.
+#[derive(Debug, Clone, Copy)]
+pub struct DispersedKick {
+    t_s: f64,
+    h: f64,
+    /// h/t_s.
+    rate: f64,
+    /// exp(−h/t_s).
+    dev: f64,
+    /// (1 − exp(−h/t_s))/(h/t_s).
+    dev_mean: f64,
+}
+
+/// (exp(−x), 1 − exp(−x), (1 − exp(−x))/x) from one exponential (x ≥ 0), accurate for small x.
+#[inline(always)]
+fn decay(x: f64) -> (f64, f64, f64) {
+    let (e, one_minus) = if x < 1.0 {
+        let m = -(-x).exp_m1();
+        (1.0 - m, m)
+    } else {
+        let e = (-x).exp();
+        (e, 1.0 - e)
+    };
+    let mean = if x > 0.0 { one_minus / x } else { 1.0 };
+    (e, one_minus, mean)
+}
+
+impl DispersedKick {
+    /// The kick of length `h` with stopping time `t_s`.
+    pub fn new(t_s: f64, h: f64) -> DispersedKick {
+        let rate = h / t_s;
+        let (dev, _, dev_mean) = decay(rate);
+        DispersedKick {
+            t_s,
+            h,
+            rate,
+            dev,
+            dev_mean,
+        }
+    }
+
+    /// The velocity after the kick and the mean velocity over it of a particle at `v`, the
+    /// dust around it at `vbar` (dust-to-gas ratio `eps`), the gas at `u`, under the
+    /// acceleration `a`.
+    #[inline(always)]
+    pub fn kick(&self, v: [f64; 3], vbar: [f64; 3], u: [f64; 3], a: [f64; 3], eps: f64) -> ([f64; 3], [f64; 3]) {
+        let (t_s, h) = (self.t_s, self.h);
+        let k = 1.0 + eps;
+        let ik = 1.0 / k;
+        let x = k * self.rate;
+        let (e, one_minus, mean) = decay(x);
+        let mut v1 = [0.0; 3];
+        let mut vm = [0.0; 3];
+        for q in 0..3 {
+            let w0 = vbar[q] - u[q];
+            let w_inf = a[q] * t_s * ik;
+            let w = if x < 1.0 {
+                w0 + (w_inf - w0) * one_minus
+            } else {
+                w_inf + (w0 - w_inf) * e
+            };
+            let base = (u[q] + eps * vbar[q]) * ik;
+            let d = v[q] - vbar[q];
+            let drift = eps * a[q] * h * ik;
+            v1[q] = base + drift + w * ik + d * self.dev;
+            let wm = w_inf + (w0 - w_inf) * mean;
+            vm[q] = base + 0.5 * drift + wm * ik + d * self.dev_mean;
+        }
+        (v1, vm)
+    }
 }
 
 /// Number of deposited dust fields of the back-reaction: density and the three momentum
@@ -192,26 +266,6 @@ pub fn interpolate(g: &BlockGeom, st: &[Stencil1; 3], arr: &[f64]) -> f64 {
     s
 }
 
-/// Indices of `list` in increasing id order.
-pub fn id_order(list: &[Particle], order: &mut Vec<usize>) {
-    order.clear();
-    order.extend(0..list.len());
-    order.sort_unstable_by_key(|&i| list[i].id);
-}
-
-/// Indices of `list` in increasing order of (the global cell of the position, id): the
-/// fixed order of the deposits. It is the same on every decomposition (halo copies carry the
-/// positions their images have everywhere), and it walks the grid in memory order, so the
-/// deposits touch the cells one after the other; particles kept sorted by cell
-/// ([`super::Particles::sort_by_keys`]) come nearly in this order, which the sort finds fast.
-pub fn cell_order(dom: &Domain, list: &[Particle], order: &mut Vec<usize>, keys: &mut Vec<(u64, u64)>) {
-    keys.clear();
-    keys.extend(list.iter().map(|p| (super::global_cell(dom, p.x), p.id)));
-    order.clear();
-    order.extend(0..list.len());
-    order.sort_by_key(|&i| keys[i]);
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -256,5 +310,36 @@ mod tests {
         let a = coupled_kick(0.3, 1.0, 0.2, 0.5, 0.0, 0.1);
         let b = super::super::drag::kick(0.3, 1.0, 0.2, 0.5, 0.1);
         assert!((a - b).abs() < 1e-15);
+    }
+
+    #[test]
+    fn dispersed_kick_is_the_componentwise_kick() {
+        // Soft and stiff kicks, with and without dust loading and acceleration.
+        for &(ts, h, eps) in &[
+            (0.1, 0.01, 0.0),
+            (0.1, 0.05, 3.0),
+            (1e-3, 0.2, 0.5),
+            (2.0, 1e-6, 10.0),
+            (0.3, 0.3, 1.0),
+        ] {
+            let dk = DispersedKick::new(ts, h);
+            let (v, vbar, u, a) = ([0.3, -1.2, 2.0], [0.1, -1.0, 1.5], [-0.4, 0.2, 0.0], [0.0, 0.7, -2.5]);
+            let (v1, vm) = dk.kick(v, vbar, u, a, eps);
+            for q in 0..3 {
+                let want = coupled_kick_dispersed(v[q], vbar[q], u[q], a[q], ts, eps, h);
+                let want_m = kick_mean_velocity(v[q], vbar[q], u[q], a[q], ts, eps, h);
+                let tol = 1e-14 * (1.0 + want.abs());
+                assert!(
+                    (v1[q] - want).abs() <= tol,
+                    "ts {ts} h {h} eps {eps}: {} vs {want}",
+                    v1[q]
+                );
+                assert!(
+                    (vm[q] - want_m).abs() <= tol,
+                    "ts {ts} h {h} eps {eps}: {} vs {want_m}",
+                    vm[q]
+                );
+            }
+        }
     }
 }

@@ -31,7 +31,13 @@ impl Kernel {
     /// The stencil of a particle at `x` in a dimension starting at `lo` with spacing `dx`.
     #[inline(always)]
     pub fn stencil(self, x: f64, lo: f64, dx: f64) -> Stencil1 {
-        let s = (x - lo) / dx - 0.5;
+        self.stencil_at((x - lo) / dx - 0.5)
+    }
+
+    /// The stencil of a particle at `s` = (x − lo)/dx − 1/2, its position in cells with the
+    /// cell centres at integers.
+    #[inline(always)]
+    pub fn stencil_at(self, s: f64) -> Stencil1 {
         match self {
             Kernel::Ngp => Stencil1 {
                 first: (s + 0.5).floor() as i64,

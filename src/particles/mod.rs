@@ -12,6 +12,7 @@ pub mod coagulation;
 pub mod drag;
 pub mod init;
 pub mod kernel;
+pub mod kick_list;
 pub mod push;
 pub mod relvel;
 pub mod rotating;

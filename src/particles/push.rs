@@ -122,19 +122,24 @@ pub fn gas_at(b: &Block, gas: &Fluid, field: Option<usize>, st: &[Stencil1; 3], 
                 }
                 if want_cs {
                     rho += w * r;
-                    let c2 = match gas.kind {
-                        FluidKind::Adiabatic | FluidKind::Ionized => {
-                            let e = b.u[(gas.var0 + EN) * len + c] - b.magnetic_energy(field, c);
-                            (gas.gamma * gas.pressure(r, m, e) * ir).max(0.0).sqrt()
-                        }
-                        _ => gas.cs_iso,
-                    };
-                    cs += w * c2;
+                    cs += w * sound_speed(b, gas, field, c, r, m);
                 }
             }
         }
     }
     (rho, u, cs)
+}
+
+/// The sound speed of the gas `gas` in cell `c` of `b` (density `r`, momenta `m`).
+#[inline]
+pub fn sound_speed(b: &Block, gas: &Fluid, field: Option<usize>, c: usize, r: f64, m: [f64; 3]) -> f64 {
+    match gas.kind {
+        FluidKind::Adiabatic | FluidKind::Ionized => {
+            let e = b.u[(gas.var0 + EN) * b.geom.len + c] - b.magnetic_energy(field, c);
+            (gas.gamma * gas.pressure(r, m, e) * (1.0 / r)).max(0.0).sqrt()
+        }
+        _ => gas.cs_iso,
+    }
 }
 
 /// The gas velocity of every cell of `b` (ghosts included), per component, into `vel`.

@@ -1,0 +1,584 @@
+//! The particles a back-reacting kick of one block visits, in the order of its deposits.
+//!
+//! A block's list holds its own particles and the halo copies of its neighbours' whose
+//! kernels reach its interior, each with its stencil (first cell and weights), velocity and
+//! mass, sorted by (the block-layout index of the stencil's first cell, id). Within a block
+//! the layout index runs as the global cell (z, y, x) lexicographically, and halo copies carry
+//! the positions their images have everywhere, so every interior cell receives its deposits
+//! in the same order on any decomposition: the fixed order that makes the sums the same to the
+//! last bit. The order is found with a counting sort over the block's cells (linear in the
+//! particles and cells; a comparison sort where the block is nearly empty), ties by id within
+//! a cell.
+//!
+//! The passes over the list, dust deposit, gather of gas and dust at each particle and the
+//! deposit of what the drag took from the gas, are compiled per stencil shape (cells per
+//! dimension as constants), and the gather reads one interleaved record per cell
+//! ([`CellTable`]).
+
+use super::sticking::Halo;
+use super::{Kernel, Particles};
+use crate::fluid::{Block, Fluid, MX, RHO};
+use crate::mesh::{BlockGeom, Domain};
+
+/// [`KickList::src`] of a halo copy.
+pub const HALO: u32 = u32::MAX;
+
+/// One block's particles and halo copies in the deposit order, with their stencils.
+#[derive(Debug, Default, Clone)]
+pub struct KickList {
+    /// Per entry: the index of the block's own particle, or [`HALO`].
+    pub src: Vec<u32>,
+    /// Block-layout index of the stencil's first cell.
+    pub cell: Vec<u32>,
+    /// Whether every cell of the stencil is an interior cell of the block.
+    pub inside: Vec<bool>,
+    /// The stencil's weights per dimension.
+    pub w: Vec<[[f64; 3]; 3]>,
+    /// Velocity.
+    pub v: Vec<[f64; 3]>,
+    /// Mass.
+    pub mass: Vec<f64>,
+    /// Height (the z coordinate of the position).
+    pub z: Vec<f64>,
+    /// Mass of one grain.
+    pub grain_mass: Vec<f64>,
+    /// Cells of the stencil per dimension (the same for every entry).
+    shape: [usize; 3],
+    /// Per block-layout cell: interior.
+    interior: Vec<bool>,
+    tmp: Vec<Unsorted>,
+    perm: Vec<(u64, u32)>,
+    count: Vec<u32>,
+}
+
+/// An entry before the sort: its key.
+#[derive(Debug, Clone, Copy)]
+struct Unsorted {
+    cell: u32,
+    id: u64,
+}
+
+/// What a back-reacting kick reads at a particle's stencil: the gas density and velocity
+/// (interpolated as velocity), the sound speed where asked for, the deposited dust density
+/// and its mass-weighted mean velocity (the particle's own velocity where no dust is
+/// deposited).
+#[derive(Debug, Clone, Copy)]
+pub struct AtParticle {
+    /// Gas density.
+    pub rho_g: f64,
+    /// Gas velocity.
+    pub u: [f64; 3],
+    /// Gas sound speed (0 unless the table has sound speeds).
+    pub cs: f64,
+    /// Dust density.
+    pub rho_d: f64,
+    /// Mean dust velocity.
+    pub vbar: [f64; 3],
+}
+
+/// Per block-layout cell the values the gather interpolates, interleaved: gas density,
+/// the gas velocity's three components, dust density and the dust momentum's three.
+#[derive(Debug, Default, Clone)]
+pub struct CellTable {
+    /// One record per cell.
+    pub cells: Vec<[f64; 8]>,
+    /// Per cell the gas sound speed (empty unless asked for).
+    pub cs: Vec<f64>,
+}
+
+impl CellTable {
+    /// The table of block `b` for gas `gas` and the deposited dust `dust` (density and
+    /// momenta, block-layout arrays one after the other); with `sound` also the sound speed
+    /// (`field` the face-centred field of an ionized gas).
+    pub fn fill(&mut self, b: &Block, gas: &Fluid, field: Option<usize>, dust: &[f64], sound: bool) {
+        let len = b.geom.len;
+        let var = |q: usize| &b.u[(gas.var0 + q) * len..(gas.var0 + q + 1) * len];
+        let (rho, m0, m1, m2) = (var(RHO), var(MX), var(MX + 1), var(MX + 2));
+        let d = |q: usize| &dust[q * len..(q + 1) * len];
+        let (d0, d1, d2, d3) = (d(0), d(1), d(2), d(3));
+        self.cells.clear();
+        self.cells.extend((0..len).map(|c| {
+            let r = rho[c];
+            let ir = 1.0 / r;
+            [r, m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]]
+        }));
+        self.cs.clear();
+        if sound {
+            // (Not in the outermost ghost layer on the high sides, whose cell-centred field
+            // would need the face beyond the block: no stencil reaches it.)
+            let g = &b.geom;
+            let edge = |c: usize| {
+                let ijk = [c % g.nt[0], (c / g.nt[0]) % g.nt[1], c / (g.nt[0] * g.nt[1])];
+                (0..3).any(|d| g.ng[d] > 0 && ijk[d] + 1 == g.nt[d])
+            };
+            self.cs.extend((0..len).map(|c| {
+                if edge(c) {
+                    0.0
+                } else {
+                    super::push::sound_speed(b, gas, field, c, rho[c], [m0[c], m1[c], m2[c]])
+                }
+            }));
+        }
+    }
+}
+
+/// Calls `$f::<NX, NY, NZ>($args)` for the stencil shape `$shape` (cells per dimension).
+macro_rules! by_shape {
+    ($shape:expr, $f:ident $(::<$g:ident>)? ( $($args:expr),* )) => {
+        match $shape {
+            [1, 1, 1] => $f::<$($g,)? 1, 1, 1>($($args),*),
+            [2, 1, 1] => $f::<$($g,)? 2, 1, 1>($($args),*),
+            [3, 1, 1] => $f::<$($g,)? 3, 1, 1>($($args),*),
+            [1, 2, 1] => $f::<$($g,)? 1, 2, 1>($($args),*),
+            [2, 2, 1] => $f::<$($g,)? 2, 2, 1>($($args),*),
+            [3, 3, 1] => $f::<$($g,)? 3, 3, 1>($($args),*),
+            [1, 1, 2] => $f::<$($g,)? 1, 1, 2>($($args),*),
+            [2, 1, 2] => $f::<$($g,)? 2, 1, 2>($($args),*),
+            [3, 1, 3] => $f::<$($g,)? 3, 1, 3>($($args),*),
+            [1, 2, 2] => $f::<$($g,)? 1, 2, 2>($($args),*),
+            [2, 2, 2] => $f::<$($g,)? 2, 2, 2>($($args),*),
+            [3, 3, 3] => $f::<$($g,)? 3, 3, 3>($($args),*),
+            [1, 3, 1] => $f::<$($g,)? 1, 3, 1>($($args),*),
+            [1, 1, 3] => $f::<$($g,)? 1, 1, 3>($($args),*),
+            [1, 3, 3] => $f::<$($g,)? 1, 3, 3>($($args),*),
+            s => unreachable!("stencil shape {s:?}"),
+        }
+    };
+}
+
+/// Calls `f(cell, weight)` for every cell of the stencil with first cell `c0` and weights
+/// `w`, z slowest and x fastest, the weight the product w_z w_y w_x formed as (w_z w_y) w_x.
+#[inline(always)]
+fn walk<const NX: usize, const NY: usize, const NZ: usize>(
+    st: [usize; 2],
+    c0: usize,
+    w: &[[f64; 3]; 3],
+    mut f: impl FnMut(usize, f64),
+) {
+    for kz in 0..NZ {
+        for ky in 0..NY {
+            let wzy = w[2][kz] * w[1][ky];
+            let row = c0 + ky * st[0] + kz * st[1];
+            for kx in 0..NX {
+                f(row + kx, wzy * w[0][kx]);
+            }
+        }
+    }
+}
+
+/// Adds `values × weight` of entry `e`'s stencil to variable `first + q` of `arr` (block
+/// layout, `len` cells per variable), interior cells only.
+#[inline(always)]
+fn deposit_entry<const N: usize, const NX: usize, const NY: usize, const NZ: usize>(
+    l: &KickList,
+    st: [usize; 2],
+    len: usize,
+    e: usize,
+    values: [f64; N],
+    arr: &mut [f64],
+    first: usize,
+) {
+    let inside = l.inside[e];
+    walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
+        if inside || l.interior[c] {
+            for q in 0..N {
+                arr[(first + q) * len + c] += values[q] * w;
+            }
+        }
+    });
+}
+
+fn deposit_dust_shaped<const NX: usize, const NY: usize, const NZ: usize>(
+    l: &KickList,
+    g: &BlockGeom,
+    inv_vol: f64,
+    arr: &mut [f64],
+) {
+    let st = strides(g);
+    for e in 0..l.src.len() {
+        let m = l.mass[e] * inv_vol;
+        let v = l.v[e];
+        deposit_entry::<4, NX, NY, NZ>(l, st, g.len, e, [m, m * v[0], m * v[1], m * v[2]], arr, 0);
+    }
+}
+
+fn kick_each_shaped<const N: usize, const NX: usize, const NY: usize, const NZ: usize>(
+    l: &KickList,
+    g: &BlockGeom,
+    t: &CellTable,
+    inv_vol: f64,
+    arr: &mut [f64],
+    first: usize,
+    f: &mut impl FnMut(usize, AtParticle) -> [f64; 4],
+) {
+    let st = strides(g);
+    let sound = !t.cs.is_empty();
+    for e in 0..l.src.len() {
+        let mut s = [0.0; 8];
+        let mut cs = 0.0;
+        walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
+            let r = &t.cells[c];
+            for q in 0..8 {
+                s[q] += w * r[q];
+            }
+            if sound {
+                cs += w * t.cs[c];
+            }
+        });
+        let (rho_d, vbar) = if s[4] <= 0.0 {
+            (0.0, l.v[e])
+        } else {
+            let ir = 1.0 / s[4];
+            (s[4], [s[5] * ir, s[6] * ir, s[7] * ir])
+        };
+        let gain = f(
+            e,
+            AtParticle {
+                rho_g: s[0],
+                u: [s[1], s[2], s[3]],
+                cs,
+                rho_d,
+                vbar,
+            },
+        );
+        let v: [f64; N] = std::array::from_fn(|q| -gain[q] * inv_vol);
+        deposit_entry::<N, NX, NY, NZ>(l, st, g.len, e, v, arr, first);
+    }
+}
+
+/// The strides of y and z of the block layout.
+#[inline]
+fn strides(g: &BlockGeom) -> [usize; 2] {
+    [g.nt[0], g.nt[0] * g.nt[1]]
+}
+
+impl KickList {
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.src.len()
+    }
+
+    /// Whether the list is empty.
+    pub fn is_empty(&self) -> bool {
+        self.src.is_empty()
+    }
+
+    /// The list of block `g` holding `own` and the halo copies `halos` (positions shifted by
+    /// their `shift`), for the kernel `k`.
+    pub fn build(&mut self, dom: &Domain, k: Kernel, g: &BlockGeom, own: &Particles, halos: &[Halo]) {
+        let nk = match k {
+            Kernel::Ngp => 1,
+            Kernel::Cic => 2,
+            Kernel::Tsc => 3,
+        };
+        self.shape = std::array::from_fn(|d| if dom.active[d] { nk } else { 1 });
+        if self.interior.len() != g.len {
+            self.interior = (0..g.len)
+                .map(|c| {
+                    let ijk = [c % g.nt[0], (c / g.nt[0]) % g.nt[1], c / (g.nt[0] * g.nt[1])];
+                    (0..3).all(|d| ijk[d] >= g.ng[d] && ijk[d] < g.ng[d] + g.n[d])
+                })
+                .collect();
+        }
+        let shape = self.shape;
+        let inv_dx = dom.dx.map(|d| 1.0 / d);
+        let n_own = own.len();
+        let halo_x = |h: &Halo| -> [f64; 3] { std::array::from_fn(|d| h.p.x[d] + h.shift[d]) };
+        // The cell and id of every entry, own particles first; their order.
+        self.tmp.clear();
+        self.tmp.extend((0..n_own).map(|i| Unsorted {
+            cell: first_cell(dom, inv_dx, k, g, [own.x[0][i], own.x[1][i], own.x[2][i]]),
+            id: own.id[i],
+        }));
+        self.tmp.extend(halos.iter().map(|h| Unsorted {
+            cell: first_cell(dom, inv_dx, k, g, halo_x(h)),
+            id: h.p.id,
+        }));
+        sort_entries(&self.tmp, g.len, &mut self.count, &mut self.perm);
+        let n = self.tmp.len();
+        for v in [&mut self.mass, &mut self.z, &mut self.grain_mass] {
+            v.clear();
+            v.reserve(n);
+        }
+        self.src.clear();
+        self.cell.clear();
+        self.inside.clear();
+        self.w.clear();
+        self.v.clear();
+        for &(_, j) in &self.perm {
+            let j = j as usize;
+            let (x, v, mass, gm, src) = if j < n_own {
+                let x = [own.x[0][j], own.x[1][j], own.x[2][j]];
+                (
+                    x,
+                    [own.v[0][j], own.v[1][j], own.v[2][j]],
+                    own.mass[j],
+                    own.grain_mass[j],
+                    j as u32,
+                )
+            } else {
+                let h = &halos[j - n_own];
+                (halo_x(h), h.p.v, h.p.mass, h.p.grain_mass, HALO)
+            };
+            let (cell, inside, w) = stencil(dom, inv_dx, k, g, shape, x);
+            debug_assert_eq!(cell, self.tmp[j].cell);
+            self.cell.push(cell);
+            self.inside.push(inside);
+            self.w.push(w);
+            self.src.push(src);
+            self.v.push(v);
+            self.mass.push(mass);
+            self.z.push(x[2]);
+            self.grain_mass.push(gm);
+        }
+    }
+
+    /// Deposits every entry's density and momentum (mass / `vol`, mass × velocity / `vol`)
+    /// into the interior cells of `g` in `arr` (density and three momenta, block-layout arrays
+    /// one after the other), in the list's order.
+    pub fn deposit_dust(&self, g: &BlockGeom, vol: f64, arr: &mut [f64]) {
+        by_shape!(self.shape, deposit_dust_shaped(self, g, 1.0 / vol, arr))
+    }
+
+    /// Calls `gain = f(entry, what the kick reads there)` for every entry in the list's
+    /// order, from the table `t` of the block `g`, and deposits minus the gain (three momenta
+    /// and with `N` = 4 the energy) / `vol` into variables `first..first + N` of `arr`,
+    /// interior cells only. (The table is a copy: the deposits do not change what later
+    /// entries read.)
+    pub fn kick_each<const N: usize>(
+        &self,
+        g: &BlockGeom,
+        t: &CellTable,
+        vol: f64,
+        arr: &mut [f64],
+        first: usize,
+        mut f: impl FnMut(usize, AtParticle) -> [f64; 4],
+    ) {
+        by_shape!(
+            self.shape,
+            kick_each_shaped::<N>(self, g, t, 1.0 / vol, arr, first, &mut f)
+        )
+    }
+}
+
+/// The stencil of a particle at `x` in block `g` (`inv_dx` the inverse cell sizes): the
+/// block-layout index of its first cell, whether all its cells are interior, its weights per dimension.
+#[inline(always)]
+fn stencil(
+    dom: &Domain,
+    inv_dx: [f64; 3],
+    k: Kernel,
+    g: &BlockGeom,
+    shape: [usize; 3],
+    x: [f64; 3],
+) -> (u32, bool, [[f64; 3]; 3]) {
+    let mut first = [0usize; 3];
+    let mut w = [[1.0, 0.0, 0.0]; 3];
+    let mut inside = true;
+    for d in 0..3 {
+        if dom.active[d] {
+            let s = k.stencil_at((x[d] - dom.lo[d]) * inv_dx[d] - 0.5);
+            let f = s.first + g.ng[d] as i64 - g.off[d] as i64;
+            debug_assert!(f >= 0 && f as usize + shape[d] <= g.nt[d], "stencil outside the block");
+            first[d] = f as usize;
+            w[d] = s.w;
+            inside &= first[d] >= g.ng[d] && first[d] + shape[d] <= g.ng[d] + g.n[d];
+        }
+    }
+    (g.idx(first[0], first[1], first[2]) as u32, inside, w)
+}
+
+/// The block-layout index of the first cell of the stencil of a particle at `x` in `g` (as
+/// [`stencil`] finds it).
+#[inline(always)]
+fn first_cell(dom: &Domain, inv_dx: [f64; 3], k: Kernel, g: &BlockGeom, x: [f64; 3]) -> u32 {
+    let f: [usize; 3] = std::array::from_fn(|d| {
+        if dom.active[d] {
+            (k.stencil_at((x[d] - dom.lo[d]) * inv_dx[d] - 0.5).first + g.ng[d] as i64 - g.off[d] as i64) as usize
+        } else {
+            0
+        }
+    });
+    g.idx(f[0], f[1], f[2]) as u32
+}
+
+/// The order of `tmp` by (cell, id) into `perm` as (id, index) pairs: a stable counting
+/// sort over the `len` cells, then the ties by id (a comparison sort where the block holds
+/// few entries).
+fn sort_entries(tmp: &[Unsorted], len: usize, count: &mut Vec<u32>, perm: &mut Vec<(u64, u32)>) {
+    let n = tmp.len();
+    perm.clear();
+    if n * 4 < len {
+        perm.extend(tmp.iter().enumerate().map(|(i, t)| (t.id, i as u32)));
+        perm.sort_unstable_by_key(|&(id, i)| (tmp[i as usize].cell, id));
+        return;
+    }
+    count.clear();
+    count.resize(len + 1, 0);
+    for t in tmp {
+        count[t.cell as usize + 1] += 1;
+    }
+    for c in 0..len {
+        count[c + 1] += count[c];
+    }
+    perm.resize(n, (0, 0));
+    for (i, t) in tmp.iter().enumerate() {
+        let c = &mut count[t.cell as usize];
+        perm[*c as usize] = (t.id, i as u32);
+        *c += 1;
+    }
+    // The runs of one cell (count[c] is now the end of cell c's), by id.
+    let mut a = 0;
+    for &end in count[..len].iter() {
+        let end = end as usize;
+        if end > a + 1 {
+            let run = &mut perm[a..end];
+            if run.len() > 16 {
+                run.sort_unstable_by_key(|&(id, _)| id);
+            } else {
+                for k in 1..run.len() {
+                    let mut j = k;
+                    while j > 0 && run[j - 1].0 > run[j].0 {
+                        run.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+            }
+        }
+        a = end;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counting_sort_orders_by_cell_then_id() {
+        let mk = |cell, id| Unsorted { cell, id };
+        let mut ids: Vec<u64> = (0..200).collect();
+        // A scrambled order, many entries per cell and one crowded cell.
+        for i in 0..ids.len() {
+            ids.swap(i, (i * 7919 + 13) % 200);
+        }
+        let tmp: Vec<Unsorted> = ids
+            .iter()
+            .map(|&id| mk(if id % 3 == 0 { 5 } else { (id % 11) as u32 }, id))
+            .collect();
+        let (mut count, mut perm) = (Vec::new(), Vec::new());
+        for len in [12, 10_000] {
+            sort_entries(&tmp, len, &mut count, &mut perm);
+            let keys: Vec<(u32, u64)> = perm.iter().map(|&(id, i)| (tmp[i as usize].cell, id)).collect();
+            let mut want = keys.clone();
+            want.sort();
+            assert_eq!(keys, want, "len {len}");
+            assert_eq!(perm.len(), tmp.len());
+        }
+    }
+
+    /// A 2D domain of 16 × 12 cells in 2 × 2 blocks and 600 particles spread over it (ids
+    /// scrambled).
+    fn scene() -> (Domain, crate::mesh::Decomposition, Vec<super::super::Particle>) {
+        use crate::mesh::{Boundary, Decomposition};
+        let dom = Domain {
+            ndim: 2,
+            n: [16, 12, 1],
+            lo: [0.0; 3],
+            hi: [1.0, 0.75, 1.0],
+            dx: [1.0 / 16.0, 1.0 / 16.0, 1.0],
+            active: [true, true, false],
+            bc: [
+                [Boundary::Periodic; 2],
+                [Boundary::Periodic; 2],
+                [Boundary::Periodic; 2],
+            ],
+            shear_periodic: false,
+        };
+        let dec = Decomposition::new(&dom, Some(&[2, 2]), 1).unwrap();
+        let mut seed = 99u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let parts = (0..600u64)
+            .map(|i| super::super::Particle {
+                id: (i * 7919) % 600,
+                mass: 0.5 + rnd(),
+                x: [rnd(), 0.75 * rnd(), 0.5],
+                v: [rnd() - 0.5, rnd() - 0.5, 0.0],
+                monomers: 1,
+                rg: 0.0,
+                grain_mass: 1.0,
+            })
+            .collect();
+        (dom, dec, parts)
+    }
+
+    #[test]
+    fn deposits_match_the_stencil_sums_in_cell_then_id_order() {
+        use super::super::backreaction::{deposit_vars, local_stencils, DUST_VARS};
+        for k in [Kernel::Ngp, Kernel::Cic, Kernel::Tsc] {
+            let (dom, dec, parts) = scene();
+            let g = &dec.blocks[1];
+            // The block's own particles; the others stand in for halo copies wherever their
+            // stencils reach the block's interior (no shifts: the block is inside the domain).
+            let mut own = Particles::default();
+            let mut halos = Vec::new();
+            let inside = |x: [f64; 3]| {
+                (0..2).all(|d| {
+                    let c = ((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64;
+                    c >= g.off[d] as i64 && c < (g.off[d] + g.n[d]) as i64
+                })
+            };
+            let near = |x: [f64; 3]| {
+                (0..2).all(|d| {
+                    let c = ((x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64;
+                    c >= g.off[d] as i64 - 1 && c < (g.off[d] + g.n[d]) as i64 + 1
+                })
+            };
+            for p in &parts {
+                if inside(p.x) {
+                    own.push(p);
+                } else if near(p.x) {
+                    halos.push(Halo { p: *p, shift: [0.0; 3] });
+                }
+            }
+            let mut l = KickList::default();
+            l.build(&dom, k, g, &own, &halos);
+            assert_eq!(l.len(), own.len() + halos.len());
+            // Every own particle once; the keys in order.
+            let mut seen: Vec<u32> = l.src.iter().copied().filter(|&s| s != HALO).collect();
+            seen.sort();
+            assert_eq!(seen, (0..own.len() as u32).collect::<Vec<_>>());
+            let id_of = |e: usize| {
+                if l.src[e] == HALO {
+                    None
+                } else {
+                    Some(own.id[l.src[e] as usize])
+                }
+            };
+            for e in 1..l.len() {
+                assert!(l.cell[e - 1] <= l.cell[e], "{k:?}: cells out of order at {e}");
+                if let (true, Some(a), Some(b)) = (l.cell[e - 1] == l.cell[e], id_of(e - 1), id_of(e)) {
+                    assert!(a < b, "{k:?}: ids out of order in a cell");
+                }
+            }
+            // The deposit against the per-particle stencil sums.
+            let vol = dom.cell_volume();
+            let mut a = vec![0.0; DUST_VARS * g.len];
+            l.deposit_dust(g, vol, &mut a);
+            let mut b = vec![0.0; DUST_VARS * g.len];
+            let all = (0..own.len()).map(|i| own.get(i)).chain(halos.iter().map(|h| h.p));
+            for p in all {
+                let st = local_stencils(&dom, k, p.x, g);
+                let m = p.mass / vol;
+                deposit_vars(g, &st, [m, m * p.v[0], m * p.v[1], m * p.v[2]], &mut b, 0);
+            }
+            let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (c, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert!((x - y).abs() <= 1e-13 * scale, "{k:?}: cell {c}: {x} vs {y}");
+            }
+            assert!(scale > 0.0);
+        }
+    }
+}
