@@ -430,7 +430,6 @@ impl<'c> Sim<'c> {
                 p.truncate(0);
             }
             let (dom, dec) = (&self.setup.dom, &self.setup.dec);
-            let first = ps.block_ids[0];
             for i in 0..n {
                 let p = Particle {
                     id: id[i],
@@ -443,7 +442,7 @@ impl<'c> Sim<'c> {
                 };
                 let b = owner_block(dom, dec, p.x);
                 if dec.owner[b] == self.rank {
-                    ps.blocks[b - first].push(&p);
+                    ps.blocks[dec.local_index[b]].push(&p);
                 }
             }
             ps.lost = if self.rank == 0 { counters[5] as u64 } else { 0 };

@@ -128,8 +128,7 @@ impl PartSim {
         for p in &setup.particles {
             let b = owner_block(dom, &setup.dec, p.x);
             if setup.dec.owner[b] == rank {
-                let li = b - block_ids[0];
-                blocks[li].push(p);
+                blocks[setup.dec.local_index[b]].push(p);
             }
         }
         let peers = Peers::new(dom, &setup.dec, rank);
@@ -480,7 +479,7 @@ impl Sim<'_> {
         for o in ps.out.iter_mut() {
             o.clear();
         }
-        let first = ps.block_ids[0];
+        let local = &dec.local_index;
         for li in 0..ps.blocks.len() {
             let g = &dec.blocks[ps.block_ids[li]];
             let p = &ps.blocks[li];
@@ -510,7 +509,7 @@ impl Sim<'_> {
                     let rec = p.get(i);
                     let owner = dec.owner[nb];
                     if owner == self.rank {
-                        ps.halos[nb - first].push(Halo { p: rec, shift });
+                        ps.halos[local[nb]].push(Halo { p: rec, shift });
                     } else if let Some(k) = ps.peers.index(owner) {
                         ps.out[k].push(f64::from_bits(nb as u64));
                         ps.out[k].extend_from_slice(&shift);
@@ -524,7 +523,7 @@ impl Sim<'_> {
         for buf in &ps.inp {
             for rec in buf.chunks_exact(RECORD + 4) {
                 let nb = rec[0].to_bits() as usize;
-                ps.halos[nb - first].push(Halo {
+                ps.halos[local[nb]].push(Halo {
                     p: Particle::from_words(&rec[4..]),
                     shift: [rec[1], rec[2], rec[3]],
                 });
@@ -633,15 +632,15 @@ impl Sim<'_> {
             p.forget_stays();
         }
         ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
-        let first = ps.block_ids[0];
+        let local = &self.setup.dec.local_index;
         for buf in &ps.inp {
             for rec in buf.chunks_exact(RECORD + 1) {
                 let nb = rec[0].to_bits() as usize;
-                ps.blocks[nb - first].push(&Particle::from_words(&rec[1..]));
+                ps.blocks[local[nb]].push(&Particle::from_words(&rec[1..]));
             }
         }
         for (nb, p) in ps.moves.drain(..) {
-            ps.blocks[nb - first].push(&p);
+            ps.blocks[local[nb]].push(&p);
         }
         self.exchange_s += t0.elapsed().as_secs_f64();
     }

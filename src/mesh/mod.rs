@@ -10,6 +10,7 @@
 //! Owns the geometry (domain, blocks, ghost-inclusive indexing, owners). A kernel layer: no
 //! MPI, no files, no physics; it imports only the configuration.
 
+pub mod balance;
 pub mod remap;
 
 use crate::config::Config;
@@ -148,13 +149,16 @@ pub struct Decomposition {
     pub blocks: Vec<BlockGeom>,
     /// Owner rank of each block.
     pub owner: Vec<usize>,
+    /// Index of each block among its owner's blocks ([`Decomposition::local_blocks`]).
+    pub local_index: Vec<usize>,
     /// Number of ranks.
     pub nranks: usize,
 }
 
 impl Decomposition {
     /// Cuts `dom` into blocks (`blocks` given, or chosen for `nranks`) and assigns them to
-    /// ranks in contiguous balanced groups.
+    /// ranks along the space-filling curve, as many to each ([`balance::place`] with equal
+    /// costs).
     pub fn new(dom: &Domain, blocks: Option<&[usize]>, nranks: usize) -> Result<Self, RunError> {
         let nb = match blocks {
             Some(b) => {
@@ -191,17 +195,34 @@ impl Decomposition {
             }
         }
         let nbt = blocks.len();
-        let owner = (0..nbt).map(|b| b * nranks / nbt).collect();
-        Ok(Decomposition {
+        let owner = balance::place(nb, &vec![1.0; nbt], nranks);
+        let mut dec = Decomposition {
             nb,
             bsize,
             blocks,
-            owner,
+            owner: Vec::new(),
+            local_index: Vec::new(),
             nranks,
-        })
+        };
+        dec.set_owners(owner);
+        Ok(dec)
     }
 
-    /// The ids of the blocks that `rank` owns (a contiguous range).
+    /// Gives the blocks the owners `owner` (a rank per block id).
+    pub fn set_owners(&mut self, owner: Vec<usize>) {
+        assert_eq!(owner.len(), self.blocks.len(), "an owner per block");
+        let mut count = vec![0; self.nranks];
+        self.local_index = owner
+            .iter()
+            .map(|&r| {
+                count[r] += 1;
+                count[r] - 1
+            })
+            .collect();
+        self.owner = owner;
+    }
+
+    /// The ids of the blocks that `rank` owns, in increasing order.
     pub fn local_blocks(&self, rank: usize) -> Vec<usize> {
         (0..self.blocks.len()).filter(|&b| self.owner[b] == rank).collect()
     }

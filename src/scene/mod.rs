@@ -114,7 +114,7 @@ impl Setup {
         );
         for r in 0..self.dec.nranks {
             let lb = self.dec.local_blocks(r);
-            s += &format!("  rank {r:<5} blocks {}..={} ({})\n", lb[0], lb[lb.len() - 1], lb.len());
+            s += &format!("  rank {r:<5} blocks {} ({})\n", id_ranges(&lb), lb.len());
         }
         s += &format!(
             "time         t_end = {}, cfl = {}, max_steps = {}\n",
@@ -254,4 +254,23 @@ pub fn validate_tree_with(
     let cfg = Config::from_tree(tree)?;
     memory::check_memory_against(&cfg, nranks, local, memory, base_dir)?;
     Setup::new(cfg, nranks, base_dir)
+}
+
+/// Increasing ids as runs, "0..=3, 8, 10..=11".
+fn id_ranges(ids: &[usize]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < ids.len() {
+        let mut j = i;
+        while j + 1 < ids.len() && ids[j + 1] == ids[j] + 1 {
+            j += 1;
+        }
+        out.push(if j > i {
+            format!("{}..={}", ids[i], ids[j])
+        } else {
+            ids[i].to_string()
+        });
+        i = j + 1;
+    }
+    out.join(", ")
 }
