@@ -5,13 +5,15 @@
 //! ([`font::load_font`]), so building needs no system font libraries (no fontconfig or
 //! freetype); at run time a font file must exist (DejaVu Sans on Debian: `fonts-dejavu-core`).
 //!
-//! Owns the figures (reading outputs, drawing PNGs); it runs after a run, alone, and is
-//! never called by a run.
+//! Owns the figures (reading outputs, drawing PNGs) and the replay of a recorded state
+//! through the block placement for large rank counts (`replay.rs`, the `piernik-balance`
+//! binary); it runs after a run, alone, and is never called by a run.
 
 pub mod data;
 pub mod deposit;
 pub mod figures;
 pub mod font;
+pub mod replay;
 pub mod stats;
 
 /// An error of the plotting command, with its exit code.
