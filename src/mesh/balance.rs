@@ -7,6 +7,12 @@
 //! cube that holds the grid; blocks are taken in the order of their curve index (on a grid of
 //! powers of two each block follows a face neighbour).
 
+/// The coordinates in a grid of `nb` blocks of block `b` (x fastest).
+#[inline]
+pub fn block_coords(nb: [usize; 3], b: usize) -> [usize; 3] {
+    [b % nb[0], (b / nb[0]) % nb[1], b / (nb[0] * nb[1])]
+}
+
 /// The ids of the blocks of a grid of `nb` blocks (x fastest) in the order of the Hilbert
 /// curve.
 pub fn curve_order(nb: [usize; 3]) -> Vec<usize> {
@@ -19,7 +25,7 @@ pub fn curve_order(nb: [usize; 3]) -> Vec<usize> {
     let bits = usize::BITS - (side - 1).leading_zeros();
     let mut keyed: Vec<(u128, usize)> = (0..total)
         .map(|b| {
-            let idx = [b % nb[0], (b / nb[0]) % nb[1], b / (nb[0] * nb[1])];
+            let idx = block_coords(nb, b);
             let x: Vec<u64> = axes.iter().map(|&d| idx[d] as u64).collect();
             (hilbert_index(&x, bits.max(1)), b)
         })
@@ -160,7 +166,7 @@ mod tests {
             let mut seen = order.clone();
             seen.sort();
             assert_eq!(seen, (0..total).collect::<Vec<_>>(), "{nb:?}: every block once");
-            let at = |b: usize| [b % nb[0], (b / nb[0]) % nb[1], b / (nb[0] * nb[1])];
+            let at = |b: usize| block_coords(nb, b);
             for w in order.windows(2) {
                 let (a, b) = (at(w[0]), at(w[1]));
                 let dist: usize = (0..3).map(|d| a[d].abs_diff(b[d])).sum();

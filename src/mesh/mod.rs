@@ -126,6 +126,16 @@ impl BlockGeom {
         i + self.nt[0] * (j + self.nt[1] * k)
     }
 
+    /// Ghost-inclusive local cell (i, j, k) of flat index `c` (the inverse of [`Self::idx`]).
+    #[inline]
+    pub fn ijk(&self, c: usize) -> [usize; 3] {
+        [
+            c % self.nt[0],
+            (c / self.nt[0]) % self.nt[1],
+            c / (self.nt[0] * self.nt[1]),
+        ]
+    }
+
     /// Array strides per dimension.
     pub fn strides(&self) -> [usize; 3] {
         [1, self.nt[0], self.nt[0] * self.nt[1]]

@@ -16,7 +16,7 @@
 //! cell, id) ([`super::kick_list`]).
 
 use super::kernel::{Stencil1, FLAT};
-use super::{Kernel, Particle};
+use super::Kernel;
 use crate::mesh::{BlockGeom, Domain};
 
 /// The velocity of a particle after a back-reacting kick of length `h` (one component).
@@ -166,28 +166,6 @@ pub fn dust_signs(d: usize) -> [f64; DUST_VARS] {
     s
 }
 
-/// Deposits the density and momentum of particle `p` (mass / `vol`, mass × velocity / `vol`)
-/// into the interior cells of `g` in `arr` ([`DUST_VARS`] block-layout arrays).
-#[inline]
-pub fn deposit_dust(g: &BlockGeom, st: &[Stencil1; 3], p: &Particle, vol: f64, arr: &mut [f64]) {
-    let m = p.mass / vol;
-    deposit_vars(g, st, [m, m * p.v[0], m * p.v[1], m * p.v[2]], arr, 0);
-}
-
-/// The dust density and mass-weighted mean velocity at a particle's stencil, from the
-/// deposited fields `arr` ([`deposit_dust`]); the mean is `v` where no dust is deposited (a NaN
-/// density is passed on, for the health check to find).
-#[inline]
-pub fn dust_at(g: &BlockGeom, st: &[Stencil1; 3], arr: &[f64], v: [f64; 3]) -> (f64, [f64; 3]) {
-    let len = g.len;
-    let rho = interpolate(g, st, &arr[..len]);
-    if rho <= 0.0 {
-        return (0.0, v);
-    }
-    let vbar = std::array::from_fn(|q| interpolate(g, st, &arr[(1 + q) * len..(2 + q) * len]) / rho);
-    (rho, vbar)
-}
-
 /// The stencil of a particle at `x`, in local (ghost-inclusive) cell indices of `g`.
 #[inline]
 pub fn local_stencils(dom: &Domain, k: Kernel, x: [f64; 3], g: &BlockGeom) -> [Stencil1; 3] {
@@ -200,70 +178,6 @@ pub fn local_stencils(dom: &Domain, k: Kernel, x: [f64; 3], g: &BlockGeom) -> [S
             FLAT
         }
     })
-}
-
-/// Adds `value × weight` of a particle's stencil to the interior cells of `g` in `arr`
-/// (cells outside the interior belong to other blocks and are skipped).
-#[inline]
-pub fn deposit(g: &BlockGeom, st: &[Stencil1; 3], value: f64, arr: &mut [f64]) {
-    deposit_vars(g, st, [value], arr, 0);
-}
-
-/// [`deposit`] of `N` values at once, value `q` into the block-layout variable `first + q`
-/// of `arr` (one walk over the stencil; each cell's sums in the same order as N calls).
-#[inline]
-pub fn deposit_vars<const N: usize>(
-    g: &BlockGeom,
-    st: &[Stencil1; 3],
-    values: [f64; N],
-    arr: &mut [f64],
-    first: usize,
-) {
-    let len = g.len;
-    for kz in 0..st[2].n {
-        let lz = st[2].first + kz as i64;
-        if lz < g.ng[2] as i64 || lz >= (g.ng[2] + g.n[2]) as i64 {
-            continue;
-        }
-        for ky in 0..st[1].n {
-            let ly = st[1].first + ky as i64;
-            if ly < g.ng[1] as i64 || ly >= (g.ng[1] + g.n[1]) as i64 {
-                continue;
-            }
-            let wzy = st[2].w[kz] * st[1].w[ky];
-            for kx in 0..st[0].n {
-                let lx = st[0].first + kx as i64;
-                if lx < g.ng[0] as i64 || lx >= (g.ng[0] + g.n[0]) as i64 {
-                    continue;
-                }
-                let c = g.idx(lx as usize, ly as usize, lz as usize);
-                let w = wzy * st[0].w[kx];
-                for q in 0..N {
-                    arr[(first + q) * len + c] += values[q] * w;
-                }
-            }
-        }
-    }
-}
-
-/// Interpolates `arr` at a particle's stencil.
-#[inline]
-pub fn interpolate(g: &BlockGeom, st: &[Stencil1; 3], arr: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for kz in 0..st[2].n {
-        for ky in 0..st[1].n {
-            let wzy = st[2].w[kz] * st[1].w[ky];
-            for kx in 0..st[0].n {
-                let c = g.idx(
-                    (st[0].first + kx as i64) as usize,
-                    (st[1].first + ky as i64) as usize,
-                    (st[2].first + kz as i64) as usize,
-                );
-                s += wzy * st[0].w[kx] * arr[c];
-            }
-        }
-    }
-    s
 }
 
 #[cfg(test)]

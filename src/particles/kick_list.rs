@@ -108,7 +108,7 @@ impl CellTable {
             // would need the face beyond the block: no stencil reaches it.)
             let g = &b.geom;
             let edge = |c: usize| {
-                let ijk = [c % g.nt[0], (c / g.nt[0]) % g.nt[1], c / (g.nt[0] * g.nt[1])];
+                let ijk = g.ijk(c);
                 (0..3).any(|d| g.ng[d] > 0 && ijk[d] + 1 == g.nt[d])
             };
             self.cs.extend((0..len).map(|c| {
@@ -275,7 +275,7 @@ impl KickList {
         if self.interior.len() != g.len {
             self.interior = (0..g.len)
                 .map(|c| {
-                    let ijk = [c % g.nt[0], (c / g.nt[0]) % g.nt[1], c / (g.nt[0] * g.nt[1])];
+                    let ijk = g.ijk(c);
                     (0..3).all(|d| ijk[d] >= g.ng[d] && ijk[d] < g.ng[d] + g.n[d])
                 })
                 .collect();
@@ -287,11 +287,11 @@ impl KickList {
         // The cell and id of every entry, own particles first; their order.
         self.tmp.clear();
         self.tmp.extend((0..n_own).map(|i| Unsorted {
-            cell: first_cell(dom, inv_dx, k, g, [own.x[0][i], own.x[1][i], own.x[2][i]]),
+            cell: stencil(dom, inv_dx, k, g, shape, [own.x[0][i], own.x[1][i], own.x[2][i]]).0,
             id: own.id[i],
         }));
         self.tmp.extend(halos.iter().map(|h| Unsorted {
-            cell: first_cell(dom, inv_dx, k, g, halo_x(h)),
+            cell: stencil(dom, inv_dx, k, g, shape, halo_x(h)).0,
             id: h.p.id,
         }));
         sort_entries(&self.tmp, g.len, &mut self.count, &mut self.perm);
@@ -388,20 +388,6 @@ fn stencil(
     (g.idx(first[0], first[1], first[2]) as u32, inside, w)
 }
 
-/// The block-layout index of the first cell of the stencil of a particle at `x` in `g` (as
-/// [`stencil`] finds it).
-#[inline(always)]
-fn first_cell(dom: &Domain, inv_dx: [f64; 3], k: Kernel, g: &BlockGeom, x: [f64; 3]) -> u32 {
-    let f: [usize; 3] = std::array::from_fn(|d| {
-        if dom.active[d] {
-            (k.stencil_at((x[d] - dom.lo[d]) * inv_dx[d] - 0.5).first + g.ng[d] as i64 - g.off[d] as i64) as usize
-        } else {
-            0
-        }
-    });
-    g.idx(f[0], f[1], f[2]) as u32
-}
-
 /// The order of `tmp` by (cell, id) into `perm` as (id, index) pairs: a stable counting
 /// sort over the `len` cells, then the ties by id (a comparison sort where the block holds
 /// few entries).
@@ -451,7 +437,44 @@ fn sort_entries(tmp: &[Unsorted], len: usize, count: &mut Vec<u32>, perm: &mut V
 
 #[cfg(test)]
 mod tests {
+    use super::super::kernel::Stencil1;
     use super::*;
+
+    /// The reference deposit: `values × weight` of a particle's stencil into variables
+    /// `first + q` of `arr`, interior cells of `g` only, with the shape known at run time.
+    fn deposit_vars<const N: usize>(
+        g: &BlockGeom,
+        st: &[Stencil1; 3],
+        values: [f64; N],
+        arr: &mut [f64],
+        first: usize,
+    ) {
+        let len = g.len;
+        for kz in 0..st[2].n {
+            let lz = st[2].first + kz as i64;
+            if lz < g.ng[2] as i64 || lz >= (g.ng[2] + g.n[2]) as i64 {
+                continue;
+            }
+            for ky in 0..st[1].n {
+                let ly = st[1].first + ky as i64;
+                if ly < g.ng[1] as i64 || ly >= (g.ng[1] + g.n[1]) as i64 {
+                    continue;
+                }
+                let wzy = st[2].w[kz] * st[1].w[ky];
+                for kx in 0..st[0].n {
+                    let lx = st[0].first + kx as i64;
+                    if lx < g.ng[0] as i64 || lx >= (g.ng[0] + g.n[0]) as i64 {
+                        continue;
+                    }
+                    let c = g.idx(lx as usize, ly as usize, lz as usize);
+                    let w = wzy * st[0].w[kx];
+                    for q in 0..N {
+                        arr[(first + q) * len + c] += values[q] * w;
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn counting_sort_orders_by_cell_then_id() {
@@ -516,7 +539,7 @@ mod tests {
 
     #[test]
     fn deposits_match_the_stencil_sums_in_cell_then_id_order() {
-        use super::super::backreaction::{deposit_vars, local_stencils, DUST_VARS};
+        use super::super::backreaction::{local_stencils, DUST_VARS};
         for k in [Kernel::Ngp, Kernel::Cic, Kernel::Tsc] {
             let (dom, dec, parts) = scene();
             let g = &dec.blocks[1];

@@ -121,11 +121,10 @@ fn rank_times(
     let mut work = vec![0.0; ranks];
     let mut bytes = vec![0.0; ranks];
     let mut peers: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); ranks];
-    let at = |b: usize| [b % nb[0], (b / nb[0]) % nb[1], b / (nb[0] * nb[1])];
     for b in 0..counts.len() {
         let r = owner[b];
         work[r] += cost.cell_s * cells + cost.particle_s * counts[b];
-        let i = at(b);
+        let i = balance::block_coords(nb, b);
         for &d in &active {
             if nb[d] == 1 {
                 continue;
