@@ -21,8 +21,9 @@ use piernik_mpi::plot::PlotError;
 struct Cli {
     /// An output with particles (DIR/NAME_NNNN.h5).
     file: PathBuf,
-    /// The run's summary.json (one rank): the cost per cell from its sweep time, per particle
-    /// from the rest of its step time (default: the summary.json beside the output).
+    /// The run's summary.json: the rates it measured (`load.cell_s`, `load.particle_s`), or
+    /// from a one-rank run's sweep time and the rest of its step time (default: the
+    /// summary.json beside the output).
     #[arg(long)]
     summary: Option<PathBuf>,
     /// Seconds per cell and step (instead of the summary's).
@@ -66,7 +67,7 @@ fn run(cli: &Cli) -> Result<String, PlotError> {
     let cells: usize = o.dims.iter().product();
     let (cell_s, particle_s) = match (cli.cell_s, cli.particle_s) {
         (Some(c), Some(q)) => (c, q),
-        _ => {
+        _ => 'rates: {
             let path = cli.summary.clone().unwrap_or_else(|| {
                 cli.file
                     .parent()
@@ -85,6 +86,13 @@ fn run(cli: &Cli) -> Result<String, PlotError> {
                 s[k].as_f64()
                     .ok_or_else(|| PlotError::Input(format!("{}: no {k}", path.display())))
             };
+            // The rates the run measured itself (summed over its ranks), when it wrote them.
+            let load = &s["load"];
+            if let (Some(c), Some(q)) = (load["cell_s"].as_f64(), load["particle_s"].as_f64()) {
+                if c > 0.0 && q > 0.0 {
+                    break 'rates (cli.cell_s.unwrap_or(c), cli.particle_s.unwrap_or(q));
+                }
+            }
             let steps = num("steps")?;
             let np = num("particles")?;
             let sweep: f64 = s["sweep_s"]

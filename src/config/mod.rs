@@ -60,8 +60,10 @@ pub struct Config {
     pub units: Option<UnitsCfg>,
     /// `[shearing_box]`: the rotating, shearing frame of a disk patch (absent: none).
     pub shearing_box: Option<ShearingBoxCfg>,
+    /// `[balance]`: blocks moved between ranks during the run (absent: the defaults).
+    pub balance: BalanceCfg,
     /// What makes the scene's physics: the problem file's tree without `[time]`,
-    /// `[output]`, `[scheme]` and `domain.blocks` (which a continued run may change). A
+    /// `[output]`, `[scheme]`, `[balance]` and `domain.blocks` (which a continued run may change). A
     /// restart file records it, and continuing a run needs the same.
     pub identity: toml::Table,
 }
@@ -77,6 +79,7 @@ const TOP_KEYS: &[&str] = &[
     "mhd",
     "units",
     "shearing_box",
+    "balance",
 ];
 
 /// Reads and parses `path`, applies the overrides, returns the TOML tree.
@@ -160,7 +163,7 @@ impl Config {
     pub fn from_tree(mut tree: toml::Table) -> Result<Config, RunError> {
         let whole = tree.clone();
         let mut identity = tree.clone();
-        for k in ["time", "output", "scheme"] {
+        for k in ["time", "output", "scheme", "balance"] {
             identity.remove(k);
         }
         if let Some(toml::Value::Table(d)) = identity.get_mut("domain") {
@@ -226,7 +229,9 @@ impl Config {
             Some(v @ toml::Value::Table(_)) => Some(parse_section("shearing_box", v)?),
             Some(v) => return input_err(format!("shearing_box = {v}: must be a table [shearing_box]")),
         };
+        let balance: BalanceCfg = parse_section("balance", take_table(&mut tree, "balance", false)?)?;
         let mut cfg = Config {
+            balance,
             mhd,
             units,
             shearing_box,
@@ -243,6 +248,20 @@ impl Config {
         cfg.validate()?;
         limits::check(&whole, &cfg)?;
         Ok(cfg)
+    }
+
+    /// Steps between the checks of the load balance (0: none): `balance.every`, by default
+    /// 10 with particles (their work follows them) and 0 without (every block costs the
+    /// same).
+    pub fn balance_every(&self) -> u64 {
+        self.balance
+            .every
+            .unwrap_or(if self.particles.is_some() { 10 } else { 0 })
+    }
+
+    /// `balance.tolerance` (default 0.1).
+    pub fn balance_tolerance(&self) -> f64 {
+        self.balance.tolerance.unwrap_or(0.1)
     }
 
     /// The number of dimensions listed in `domain.n`.

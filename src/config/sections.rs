@@ -414,6 +414,27 @@ impl OutputCfg {
     }
 }
 
+/// `[balance]`: the blocks moved between ranks as the run goes, to follow the work.
+///
+/// Every `every` steps the ranks compare their work (compute seconds, exchanges excluded)
+/// since the last check, in the fluid's and the particles' phase; when the sum of the
+/// slowest ranks' exceeds the mean by more than `tolerance` (a fraction), each block's cost
+/// is modelled from the measured rates (seconds per cell update and per particle step, and
+/// the block's own coagulation seconds), the Hilbert curve is cut anew
+/// ([`crate::mesh::balance::place_phased`]), and the blocks whose owner changes move if the
+/// new placement is predicted to be better by at least half the tolerance.
+#[derive(Debug, Clone, Copy, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct BalanceCfg {
+    /// Steps between checks (0: never; default 10 with particles, 0 without).
+    #[serde(default)]
+    pub every: Option<u64>,
+    /// The excess of the slowest ranks' work (summed over the phases) over the mean that
+    /// makes a check move blocks (default 0.1: above 1.1).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+}
+
 /// `[shearing_box]`: a local patch of a disk in the frame rotating at Ω at a reference radius
 /// (Hill's approximation): x radial, y azimuthal, z vertical. Velocities are evolved and
 /// written relative to the background shear flow −qΩx ŷ.

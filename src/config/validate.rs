@@ -269,6 +269,13 @@ impl Config {
             }
         }
         self.validate_shearing_box()?;
+        if let Some(t) = self.balance.tolerance {
+            if !(t.is_finite() && t >= 0.0) {
+                return input_err(format!(
+                    "balance.tolerance = {t}: must be a finite number >= 0 (the excess of the slowest rank's work over the mean that moves blocks, e.g. 0.1)"
+                ));
+            }
+        }
         if let Some(p) = &self.particles {
             self.validate_particles(p)?;
         }

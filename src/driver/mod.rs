@@ -10,7 +10,8 @@
 //! - [`agree`]: what the ranks agree on after each step (dt, failures, signals, the message
 //!   file, the wall limit);
 //! - [`summary`]: conservation totals and the figures of `summary.json`;
-//! - [`checkpoint`]: restart files.
+//! - [`checkpoint`]: restart files;
+//! - [`rebalance`]: the blocks moved between ranks to follow the work.
 //!
 //! The driver is the one layer that holds everything together: it calls the kernels
 //! (sweeps, field steps, particle pushes), the exchange and the output, and owns no physics
@@ -21,6 +22,7 @@ pub mod checkpoint;
 pub mod health;
 mod hydrostatic;
 pub mod particle_step;
+pub mod rebalance;
 pub mod run;
 pub mod step;
 pub mod summary;
@@ -106,6 +108,8 @@ pub struct Sim<'c> {
     /// Per local block: the fluxes of the last x sweep through its x faces, then their
     /// remap from the opposite shear-periodic face in the ghosts beside them.
     shear_flux: Vec<Vec<f64>>,
+    /// The load balance: the work measured between checks, the moves made.
+    pub bal: rebalance::Balancer,
 }
 
 /// The counters of a run that a checkpoint keeps, so that a continued run numbers and times
@@ -160,6 +164,7 @@ impl<'c> Sim<'c> {
         let nf = setup.fluids.list.len();
         let parts = setup.cfg.particles.as_ref().map(|_| PartSim::new(&setup, rank));
         let hydro = hydrostatic::columns(&setup);
+        let bal = rebalance::Balancer::new(&setup.cfg);
         Sim {
             comm,
             rank,
@@ -190,6 +195,7 @@ impl<'c> Sim<'c> {
             shear_col: Vec::new(),
             shear_flux: Vec::new(),
             load: Default::default(),
+            bal,
             hydro,
         }
     }

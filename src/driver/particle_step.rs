@@ -78,6 +78,9 @@ pub struct PartSim {
     pub coag_fragmentations: u64,
     /// Wall seconds in the coagulation passes (this rank).
     pub coag_s: f64,
+    /// Per local block: wall seconds of its coagulation since the last check of the load
+    /// balance (the part of a block's cost that grows with the square of its swarms).
+    pub(super) coag_block_s: Vec<f64>,
     /// Cells whose coagulation ran away in the last step (a failure).
     pub coag_runaway: u64,
     /// Per local block: dust density and momentum deposited by the particles (block layout,
@@ -123,26 +126,14 @@ impl PartSim {
             gas,
             frame: setup.cfg.shearing_box.as_ref().map(crate::disk::Frame::from_config),
         };
-        let block_ids = setup.dec.local_blocks(rank);
-        let mut blocks = vec![Particles::default(); block_ids.len()];
+        let nl = setup.dec.local_blocks(rank).len();
+        let mut blocks = vec![Particles::default(); nl];
         for p in &setup.particles {
             let b = owner_block(dom, &setup.dec, p.x);
             if setup.dec.owner[b] == rank {
                 blocks[setup.dec.local_index[b]].push(p);
             }
         }
-        let peers = Peers::new(dom, &setup.dec, rank);
-        let n = peers.ranks.len();
-        let nl = block_ids.len();
-        let targets = block_ids
-            .iter()
-            .map(|&b| crate::exchange::particles::halo_targets(dom, &setup.dec, b))
-            .collect();
-        let rho_d = if pc.backreaction {
-            vec![vec![0.0; br::DUST_VARS * setup.dec.blocks[0].len]; nl]
-        } else {
-            Vec::new()
-        };
         let sticking = match pc.sticking.mode {
             crate::config::StickingMode::None => None,
             crate::config::StickingMode::Cell => Some(StickMode::Cell),
@@ -152,7 +143,7 @@ impl PartSim {
         };
         let coag = (pc.coagulation.mode == crate::config::CoagMode::MonteCarlo)
             .then(|| Coagulation::from_config(&pc.coagulation, setup.cfg.units.as_ref()));
-        PartSim {
+        let mut ps = PartSim {
             coag,
             coag_work: CoagWork::default(),
             coag_events: 0,
@@ -165,12 +156,13 @@ impl PartSim {
             stick_rounds: 0,
             stick_s: 0.0,
             backreaction: pc.backreaction,
-            targets,
+            targets: Vec::new(),
             shear_dy: 0.0,
             shear_targets: Vec::new(),
-            halos: vec![Vec::new(); nl],
-            rho_d,
-            kick_lists: vec![KickList::default(); nl],
+            halos: Vec::new(),
+            rho_d: Vec::new(),
+            kick_lists: Vec::new(),
+            coag_block_s: Vec::new(),
             table: CellTable::default(),
             order: Vec::new(),
             keys: Vec::new(),
@@ -178,16 +170,53 @@ impl PartSim {
             needs_gas: par.gas.is_some(),
             par,
             frac: pc.max_cell_fraction,
-            blocks,
-            block_ids,
-            peers,
-            out: vec![Vec::new(); n],
-            inp: vec![Vec::new(); n],
+            blocks: Vec::new(),
+            block_ids: Vec::new(),
+            peers: Peers::default(),
+            out: Vec::new(),
+            inp: Vec::new(),
             moves: Vec::new(),
             lost: 0,
             pushes: 0,
             stray: 0,
-        }
+        };
+        ps.set_layout(setup, rank, blocks);
+        ps
+    }
+
+    /// Takes the particles of the local blocks `blocks` (one per block of
+    /// `setup.dec.local_blocks(rank)`, in that order) and rebuilds what depends on where the
+    /// blocks are: the neighbour ranks, the halo targets, and the per-block scratch of the
+    /// kicks and collisions (emptied: it is rebuilt by each kick).
+    pub(super) fn set_layout(&mut self, setup: &Setup, rank: usize, blocks: Vec<Particles>) {
+        let (dom, dec) = (&setup.dom, &setup.dec);
+        self.block_ids = dec.local_blocks(rank);
+        let nl = self.block_ids.len();
+        assert_eq!(blocks.len(), nl, "particles for every local block");
+        self.blocks = blocks;
+        self.peers = Peers::new(dom, dec, rank);
+        let n = self.peers.ranks.len();
+        self.out = vec![Vec::new(); n];
+        self.inp = vec![Vec::new(); n];
+        self.targets = self
+            .block_ids
+            .iter()
+            .map(|&b| crate::exchange::particles::halo_targets(dom, dec, b))
+            .collect();
+        self.halos = vec![Vec::new(); nl];
+        self.rho_d = if self.backreaction {
+            vec![vec![0.0; br::DUST_VARS * dec.blocks[0].len]; nl]
+        } else {
+            Vec::new()
+        };
+        self.kick_lists = vec![KickList::default(); nl];
+        self.coag_block_s = vec![0.0; nl];
+    }
+
+    /// The particles of the local blocks, taken out (to be given back with
+    /// [`PartSim::set_layout`]).
+    pub(super) fn take_blocks(&mut self) -> Vec<Particles> {
+        std::mem::take(&mut self.blocks)
     }
 
     /// Number of particles on this rank.
@@ -320,13 +349,22 @@ impl Sim<'_> {
         let Some(c) = ps.coag else {
             return;
         };
-        for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+        for ((b, p), cs) in self
+            .blocks
+            .iter()
+            .zip(ps.blocks.iter_mut())
+            .zip(ps.coag_block_s.iter_mut())
+        {
             let gas = ps.par.gas.as_ref().map(|gas| CoagGas {
                 block: b,
                 gas,
                 field: ps.par.field,
             });
+            let tb = Instant::now();
             let n = coagulate_block(dom, p, &c, gas, step, dt, &mut ps.coag_work);
+            let s = tb.elapsed().as_secs_f64();
+            *cs += s;
+            self.bal.coag_work(s);
             ps.coag_events += n.events;
             ps.coag_fragmentations += n.fragmentations;
             ps.coag_runaway += n.runaway;

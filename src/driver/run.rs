@@ -212,8 +212,9 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
             }
         }
         if unchecked {
-            // The step is accepted: what follows it.
+            // The step is accepted: what follows it. First the blocks where the work is.
             tries = 0;
+            sim.balance_check();
             if pending_output && sim.t < t_end {
                 let t0 = Instant::now();
                 sim.output()?;
@@ -294,7 +295,11 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
             None => sim.advance(dt),
         }
         step_wall = t_step.elapsed().as_secs_f64();
-        sim.load.record(step_wall - (sim.exchange_s - ex0));
+        let work = step_wall - (sim.exchange_s - ex0);
+        sim.load.record(work);
+        let cells = sim.blocks.iter().map(|b| b.geom.n.iter().product::<usize>()).sum();
+        let particles = sim.parts.as_ref().map_or(0, |p| p.count());
+        sim.bal.record(work, cells, particles);
         sim.run.dt_last = dt;
         sim.t = if land { target } else { sim.t + dt };
         sim.step += 1;
@@ -314,10 +319,17 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
         if talk {
             let el = start.elapsed().as_secs_f64();
             let rate = ncells as f64 * (sim.step - start_step) as f64 / el.max(1e-9);
+            // With the load balance on: the slowest rank's work over the mean at the last
+            // check, and the placements changed so far.
+            let load = if sim.bal.checks > 0 {
+                format!("  load {:.2} ({} moves)", sim.bal.last_imbalance, sim.bal.moves)
+            } else {
+                String::new()
+            };
             if let Some(pb) = &bar {
                 pb.set_position(((sim.t / t_end) * 1000.0) as u64);
                 pb.set_message(format!(
-                    "step {} t={:.4e} dt={:.3e} {:.2} Mcell/s",
+                    "step {} t={:.4e} dt={:.3e} {:.2} Mcell/s{load}",
                     sim.step,
                     sim.t,
                     dt,
@@ -325,7 +337,7 @@ pub fn run_sim(mut sim: Sim, opts: &RunOptions) -> Result<Summary, RunError> {
                 ));
             } else if last_print.elapsed().as_secs_f64() > 2.0 {
                 println!(
-                    "step {:>8}  t = {:.6e}  dt = {:.3e}  {:.3} Mcell-updates/s",
+                    "step {:>8}  t = {:.6e}  dt = {:.3e}  {:.3} Mcell-updates/s{load}",
                     sim.step,
                     sim.t,
                     dt,

@@ -37,7 +37,10 @@ impl Sim<'_> {
         self.exch.set_shear_offset(self.shear_offset(self.t));
         if self.parts.is_some() {
             // Particles: first half kick with the gas at t, drift, migration.
+            let (t0, ex0) = (Instant::now(), self.exchange_s);
             self.open_particles(dt, keep);
+            self.bal
+                .particle_work(t0.elapsed().as_secs_f64() - (self.exchange_s - ex0));
         }
         let order = if self.step.is_multiple_of(2) {
             [0, 1, 2]
@@ -57,7 +60,10 @@ impl Sim<'_> {
         self.frame_forces(0.5 * dt);
         if self.parts.is_some() {
             // Particles: second half kick with the gas at t + dt, collisions.
+            let (t0, ex0) = (Instant::now(), self.exchange_s);
             self.close_particles(dt);
+            self.bal
+                .particle_work(t0.elapsed().as_secs_f64() - (self.exchange_s - ex0));
         }
         // A stratified box: the change of the hydrostatic column over the step subtracted
         // (after the kicks, which with back-reaction give the gas its frame forces).

@@ -83,6 +83,31 @@ pub struct Summary {
     pub cell_updates_per_s_steps: f64,
     /// The load of the ranks over this run's steps.
     pub load: LoadSummary,
+    /// The load balance (absent when off: `balance.every = 0`, or one rank).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub balance: Option<BalanceSummary>,
+}
+
+/// What the load balance did over a run (since its start or restart).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BalanceSummary {
+    /// Steps between checks (`balance.every`).
+    pub every: u64,
+    /// `balance.tolerance`.
+    pub tolerance: f64,
+    /// Checks made.
+    pub checks: u64,
+    /// Checks that changed the placement.
+    pub moves: u64,
+    /// Blocks that changed owner, summed over the moves.
+    pub blocks_moved: u64,
+    /// The slowest rank's step work over the mean, over the first ten steps (as
+    /// [`LoadSummary::imbalance_first`]).
+    pub imbalance_first: f64,
+    /// The same over the last ten steps.
+    pub imbalance_last: f64,
+    /// Wall seconds of the checks and moves (slowest rank).
+    pub time_s: f64,
 }
 
 /// The work of the ranks: each rank's wall time in its steps less its time in ghost
@@ -100,6 +125,12 @@ pub struct LoadSummary {
     pub work_s_max: f64,
     /// The mean over the ranks.
     pub work_s_mean: f64,
+    /// Seconds per cell update of all but the particle work, summed over the ranks (the
+    /// load balance's α; `piernik-balance` replays an output with it).
+    pub cell_s: f64,
+    /// Seconds per particle step of the particle work without coagulation, summed over the
+    /// ranks (β; 0 without particles).
+    pub particle_s: f64,
 }
 
 /// The per-step work of this rank ([`LoadSummary`]): the first and the last ten steps and
@@ -125,7 +156,7 @@ impl LoadStats {
     }
 
     /// The ranks' figures (collective).
-    fn summary(&self, comm: &SimpleCommunicator) -> LoadSummary {
+    fn summary(&self, comm: &SimpleCommunicator, rates: (f64, f64)) -> LoadSummary {
         let local = [
             self.first.iter().sum::<f64>(),
             self.last.iter().sum::<f64>(),
@@ -142,6 +173,8 @@ impl LoadStats {
             imbalance_run: ratio(2),
             work_s_max: mx[2],
             work_s_mean: sm[2] / n,
+            cell_s: rates.0,
+            particle_s: rates.1,
         }
     }
 }
@@ -279,7 +312,7 @@ impl Sim<'_> {
                 .all_reduce_into(&local[..], &mut g[..], SystemOperation::sum());
             g
         };
-        let summary = Summary {
+        let mut summary = Summary {
             problem: self.setup.cfg.problem.name.clone(),
             ranks: self.setup.dec.nranks,
             blocks: self.setup.dec.blocks.len(),
@@ -376,8 +409,24 @@ impl Sim<'_> {
             } else {
                 0.0
             },
-            load: self.load.summary(self.comm),
+            load: self.load.summary(self.comm, self.bal.run_rates(self.comm)),
+            balance: None,
         };
+        if self.bal.every > 0 && self.setup.dec.nranks > 1 {
+            let mut t = 0.0;
+            self.comm
+                .all_reduce_into(&self.bal.time_s, &mut t, SystemOperation::max());
+            summary.balance = Some(BalanceSummary {
+                every: self.bal.every,
+                tolerance: self.bal.tolerance,
+                checks: self.bal.checks,
+                moves: self.bal.moves,
+                blocks_moved: self.bal.blocks_moved,
+                imbalance_first: summary.load.imbalance_first,
+                imbalance_last: summary.load.imbalance_last,
+                time_s: t,
+            });
+        }
         summary
     }
 

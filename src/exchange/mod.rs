@@ -15,6 +15,7 @@
 //! halos). No physics here: it copies the variables and particles it is handed, with the
 //! signs a boundary asks for; it imports only the mesh.
 
+pub mod blocks;
 pub mod particles;
 mod shear;
 

@@ -59,7 +59,7 @@ pub fn neighbour_blocks(dom: &Domain, dec: &Decomposition, b: usize) -> Vec<(usi
 }
 
 /// The ranks this rank exchanges particle records with.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Peers {
     /// Neighbour ranks (other than this one), ascending.
     pub ranks: Vec<usize>,

@@ -154,6 +154,108 @@ pub fn imbalance(owner: &[usize], cost: &[f64], nranks: usize) -> f64 {
     }
 }
 
+/// The rank of each position of a sequence of costs `costs` cut into contiguous runs, one per
+/// entry of `shares` (fractions of the total, summing to 1): a position goes to the first
+/// rank whose cumulative share of the total exceeds the midpoint of its cumulative cost.
+/// Runs may be empty. Non-decreasing.
+fn cut_to_shares(costs: &[f64], shares: &[f64]) -> Vec<usize> {
+    let total: f64 = costs.iter().sum();
+    let n = shares.len();
+    let mut bound = Vec::with_capacity(n);
+    let mut acc = 0.0;
+    for s in shares {
+        acc += s;
+        bound.push(acc * total);
+    }
+    let mut r = 0;
+    let mut before = 0.0;
+    costs
+        .iter()
+        .map(|&c| {
+            let mid = before + 0.5 * c;
+            before += c;
+            while r + 1 < n && mid >= bound[r] {
+                r += 1;
+            }
+            r
+        })
+        .collect()
+}
+
+/// The modelled step time of the placement `owner` whose work comes in phases that every
+/// rank must finish before the next begins (the fluid sweeps, with ghost exchanges between
+/// them; the particles' kicks and drift, with migration after): the sum over the phases of
+/// the slowest rank's cost, over the mean of the ranks' total (1: every phase even).
+pub fn phased_imbalance(owner: &[usize], phases: &[&[f64]], nranks: usize) -> f64 {
+    let (mut slowest, mut total) = (0.0, 0.0);
+    for cost in phases {
+        let mut per = vec![0.0; nranks];
+        for (&r, &c) in owner.iter().zip(cost.iter()) {
+            per[r] += c;
+        }
+        slowest += per.iter().fold(0.0f64, |m, &x| m.max(x));
+        total += per.iter().sum::<f64>();
+    }
+    if total > 0.0 {
+        slowest / (total / nranks as f64)
+    } else {
+        1.0
+    }
+}
+
+/// The owner of every block of a grid of `nb` blocks whose cost comes in two phases, the
+/// fluid's `gas` and the particles' `part` (by block id), on `nranks` ranks: the placement
+/// with the lowest [`phased_imbalance`] among [`place`] by the summed cost (each rank one
+/// run of the curve) and the two-class cuts: the blocks where the particles cost more than
+/// `k` times the gas (k = 1/4, 1, 4) taken in curve order and cut into runs of equal
+/// particle cost, then the other blocks in curve order cut so that every rank's gas cost
+/// comes as close to the mean as the first cut leaves possible (each rank two runs, one of
+/// each class). A clump whose blocks one rank would take whole by the summed cost is shared
+/// out, and the ranks that get it take fewer of the other blocks: both phases even.
+pub fn place_phased(nb: [usize; 3], gas: &[f64], part: &[f64], nranks: usize) -> Vec<usize> {
+    let sum: Vec<f64> = gas.iter().zip(part).map(|(g, p)| g + p).collect();
+    let mut best = place(nb, &sum, nranks);
+    let mut best_t = phased_imbalance(&best, &[gas, part], nranks);
+    let order = curve_order(nb);
+    let g_mean = gas.iter().sum::<f64>() / nranks as f64;
+    for k in [0.25, 1.0, 4.0] {
+        let (heavy, light): (Vec<usize>, Vec<usize>) = order.iter().partition(|&&b| part[b] > k * gas[b]);
+        if heavy.is_empty() || light.is_empty() {
+            continue;
+        }
+        let mut owner = vec![0; order.len()];
+        let hc: Vec<f64> = heavy.iter().map(|&b| part[b]).collect();
+        let mut g_have = vec![0.0; nranks];
+        for (&b, r) in heavy.iter().zip(cut_to_shares(&hc, &vec![1.0 / nranks as f64; nranks])) {
+            owner[b] = r;
+            g_have[r] += gas[b];
+        }
+        let need: Vec<f64> = g_have.iter().map(|&h| (g_mean - h).max(0.0)).collect();
+        let total_need: f64 = need.iter().sum();
+        let shares: Vec<f64> = if total_need > 0.0 {
+            need.iter().map(|n| n / total_need).collect()
+        } else {
+            vec![1.0 / nranks as f64; nranks]
+        };
+        let lc: Vec<f64> = light.iter().map(|&b| gas[b]).collect();
+        for (&b, r) in light.iter().zip(cut_to_shares(&lc, &shares)) {
+            owner[b] = r;
+        }
+        let mut count = vec![0usize; nranks];
+        for &r in &owner {
+            count[r] += 1;
+        }
+        if count.contains(&0) {
+            continue;
+        }
+        let t = phased_imbalance(&owner, &[gas, part], nranks);
+        if t < best_t {
+            (best, best_t) = (owner, t);
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -269,5 +371,80 @@ mod tests {
             }
             assert!((imbalance(&owner, &vec![1.0; total], p) - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn a_clump_is_shared_out_in_both_phases() {
+        // 4 x 4 x 4 blocks, the particles in the corner octant (the curve's first eight):
+        // by the summed cost one rank takes six of the eight clump blocks and the other the
+        // rest of the grid, each phase 1.5-1.8 times its mean; the two-class cut gives each
+        // rank four clump blocks and half the cells.
+        let nb = [4, 4, 4];
+        let gas = vec![1.0; 64];
+        let part: Vec<f64> = (0..64)
+            .map(|b| {
+                let c = block_coords(nb, b);
+                if c.iter().all(|&x| x < 2) {
+                    14.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let sum: Vec<f64> = gas.iter().zip(&part).map(|(g, p)| g + p).collect();
+        let single = place(nb, &sum, 2);
+        let t_single = phased_imbalance(&single, &[&gas, &part], 2);
+        let phased = place_phased(nb, &gas, &part, 2);
+        let t_phased = phased_imbalance(&phased, &[&gas, &part], 2);
+        assert!(imbalance(&single, &sum, 2) < 1.1);
+        assert!(t_single > 1.3, "{t_single}");
+        assert!(t_phased < 1.0 + 1e-12, "{t_phased}");
+        for r in 0..2 {
+            let clump = (0..64).filter(|&b| phased[b] == r && part[b] > 0.0).count();
+            assert_eq!(clump, 4, "rank {r}");
+        }
+    }
+
+    #[test]
+    fn the_phased_placement_is_never_worse_than_the_summed_one() {
+        let mut x = 12345u64;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 1000) as f64 / 1000.0
+        };
+        for case in 0..200 {
+            let nb = [[8, 8, 1], [4, 4, 4], [16, 4, 1], [6, 5, 1]][case % 4];
+            let n: usize = nb.iter().product();
+            let ranks = 2 + case % 7;
+            let gas: Vec<f64> = (0..n).map(|_| 1.0 + 0.1 * rnd()).collect();
+            let part: Vec<f64> = (0..n)
+                .map(|_| {
+                    let u = rnd();
+                    if u < 0.15 {
+                        30.0 * rnd()
+                    } else {
+                        0.2 * u
+                    }
+                })
+                .collect();
+            let sum: Vec<f64> = gas.iter().zip(&part).map(|(g, p)| g + p).collect();
+            let single = phased_imbalance(&place(nb, &sum, ranks), &[&gas, &part], ranks);
+            let owner = place_phased(nb, &gas, &part, ranks);
+            assert!(
+                (0..ranks).all(|r| owner.contains(&r)),
+                "case {case}: a rank without blocks"
+            );
+            let phased = phased_imbalance(&owner, &[&gas, &part], ranks);
+            assert!(phased <= single, "case {case}: {phased} > {single}");
+        }
+    }
+
+    #[test]
+    fn cuts_to_shares_follow_the_shares() {
+        assert_eq!(cut_to_shares(&[1.0; 8], &[0.25, 0.75]), vec![0, 0, 1, 1, 1, 1, 1, 1]);
+        assert_eq!(cut_to_shares(&[1.0; 4], &[0.0, 1.0, 0.0]), vec![1, 1, 1, 1]);
+        assert_eq!(cut_to_shares(&[1.0, 0.0, 3.0], &[0.5, 0.5]), vec![0, 0, 1]);
     }
 }

@@ -373,6 +373,43 @@ impl Particles {
         self.grain_mass.push(p.grain_mass);
     }
 
+    /// Appends all particles to `out` as [`RECORD`] words each, array by array (ids, masses,
+    /// positions, velocities, monomers, radii of gyration, grain masses; u64 fields bit-cast,
+    /// so the round trip through [`Particles::from_columns`] is exact).
+    pub fn append_columns(&self, out: &mut Vec<f64>) {
+        out.reserve(RECORD * self.len());
+        out.extend(self.id.iter().map(|&i| f64::from_bits(i)));
+        out.extend_from_slice(&self.mass);
+        for q in 0..3 {
+            out.extend_from_slice(&self.x[q]);
+        }
+        for q in 0..3 {
+            out.extend_from_slice(&self.v[q]);
+        }
+        out.extend(self.monomers.iter().map(|&m| f64::from_bits(m)));
+        out.extend_from_slice(&self.rg);
+        out.extend_from_slice(&self.grain_mass);
+    }
+
+    /// The particles of words written by [`Particles::append_columns`] (a multiple of
+    /// [`RECORD`] words).
+    pub fn from_columns(w: &[f64]) -> Particles {
+        assert_eq!(w.len() % RECORD, 0, "particle columns of {} words", w.len());
+        let n = w.len() / RECORD;
+        let col = |k: usize| &w[k * n..(k + 1) * n];
+        let bits = |k: usize| col(k).iter().map(|x| x.to_bits()).collect();
+        Particles {
+            id: bits(0),
+            mass: col(1).to_vec(),
+            x: [col(2).to_vec(), col(3).to_vec(), col(4).to_vec()],
+            v: [col(5).to_vec(), col(6).to_vec(), col(7).to_vec()],
+            monomers: bits(8),
+            rg: col(9).to_vec(),
+            grain_mass: col(10).to_vec(),
+            ..Default::default()
+        }
+    }
+
     /// Particle `i` as a record.
     pub fn get(&self, i: usize) -> Particle {
         Particle {
@@ -508,5 +545,38 @@ impl Particles {
         apply(&mut self.monomers, perm, inverse, su);
         apply(&mut self.rg, perm, inverse, sf);
         apply(&mut self.grain_mass, perm, inverse, sf);
+    }
+}
+
+#[cfg(test)]
+mod tests_columns {
+    use super::*;
+
+    #[test]
+    fn columns_round_trip_to_the_bit() {
+        let mut p = Particles::default();
+        for i in 0..5u64 {
+            p.push(&Particle {
+                id: u64::MAX - i,
+                mass: 1.0 / (i + 1) as f64,
+                x: [i as f64, -0.0, f64::MIN_POSITIVE],
+                v: [1e300, -(i as f64), 0.1],
+                monomers: 1 << (60 - i),
+                rg: 0.5 + i as f64,
+                grain_mass: 3.0e-12 * i as f64,
+            });
+        }
+        let mut w = vec![7.0];
+        p.append_columns(&mut w);
+        assert_eq!(w.len(), 1 + RECORD * 5);
+        let q = Particles::from_columns(&w[1..]);
+        assert_eq!(q.len(), 5);
+        for i in 0..5 {
+            assert_eq!(
+                q.get(i).to_words().map(f64::to_bits),
+                p.get(i).to_words().map(f64::to_bits)
+            );
+        }
+        assert!(Particles::from_columns(&[]).is_empty());
     }
 }

@@ -112,10 +112,57 @@ impl Setup {
             self.dec.blocks.len(),
             crate::mesh::NG
         );
-        for r in 0..self.dec.nranks {
-            let lb = self.dec.local_blocks(r);
-            s += &format!("  rank {r:<5} blocks {} ({})\n", id_ranges(&lb), lb.len());
+        // Cells and initial particles per rank, and the slowest rank's share of each over
+        // the mean.
+        let nr = self.dec.nranks;
+        let mut parts = vec![0usize; nr];
+        for p in &self.particles {
+            parts[self.dec.owner[crate::particles::push::owner_block(d, &self.dec, p.x)]] += 1;
         }
+        let mut cells = vec![0usize; nr];
+        for (b, g) in self.dec.blocks.iter().enumerate() {
+            cells[self.dec.owner[b]] += g.n.iter().product::<usize>();
+        }
+        for r in 0..nr {
+            let lb = self.dec.local_blocks(r);
+            let np = if self.cfg.particles.is_some() {
+                format!(", {} particles", parts[r])
+            } else {
+                String::new()
+            };
+            s += &format!(
+                "  rank {r:<5} blocks {} ({}), {} cells{np}\n",
+                id_ranges(&lb),
+                lb.len(),
+                cells[r]
+            );
+        }
+        let ratio = |v: &[usize]| {
+            let sum: usize = v.iter().sum();
+            if sum == 0 {
+                1.0
+            } else {
+                *v.iter().max().unwrap() as f64 * nr as f64 / sum as f64
+            }
+        };
+        let every = self.cfg.balance_every();
+        s += &format!(
+            "  load       slowest rank over mean: cells {:.3}{}; balance {}\n",
+            ratio(&cells),
+            if self.cfg.particles.is_some() {
+                format!(", initial particles {:.3}", ratio(&parts))
+            } else {
+                String::new()
+            },
+            if every == 0 || nr == 1 {
+                "off".to_string()
+            } else {
+                format!(
+                    "checked every {every} steps, blocks move above {:.3}",
+                    1.0 + self.cfg.balance_tolerance()
+                )
+            }
+        );
         s += &format!(
             "time         t_end = {}, cfl = {}, max_steps = {}\n",
             self.cfg.time.t_end,

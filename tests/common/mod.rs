@@ -149,17 +149,30 @@ pub fn singleton() -> Mpirun {
 /// Runs `problem` on `ranks` ranks with `sets` overrides into `out`; returns the process
 /// output (any exit code).
 pub fn run_raw(ranks: usize, problem: &Path, sets: &[&str], out: &Path) -> Output {
+    run_raw_env(ranks, problem, sets, out, &[])
+}
+
+/// [`run_raw`] with the environment variables `env` set.
+pub fn run_raw_env(ranks: usize, problem: &Path, sets: &[&str], out: &Path, env: &[(&str, &str)]) -> Output {
     let mut c = mpirun(ranks);
     c.arg(problem).arg("-q").arg("-o").arg(out);
     for s in sets {
         c.arg("--set").arg(s);
+    }
+    for (k, v) in env {
+        c.env(k, v);
     }
     c.output().expect("cannot start mpirun")
 }
 
 /// Runs and requires success.
 pub fn run_ok(ranks: usize, problem: &Path, sets: &[&str], out: &Path) -> Output {
-    let o = run_raw(ranks, problem, sets, out);
+    run_ok_env(ranks, problem, sets, out, &[])
+}
+
+/// [`run_ok`] with the environment variables `env` set.
+pub fn run_ok_env(ranks: usize, problem: &Path, sets: &[&str], out: &Path, env: &[(&str, &str)]) -> Output {
+    let o = run_raw_env(ranks, problem, sets, out, env);
     assert!(
         o.status.success(),
         "run of {} on {ranks} ranks with {sets:?} failed: {:?}\nstdout:\n{}\nstderr:\n{}",

@@ -172,13 +172,27 @@ pub fn matrix(
     layouts: &[(usize, &str)],
     merging: bool,
 ) -> serde_json::Value {
+    matrix_env(label, file, base, sets, layouts, merging, &[]).0
+}
+
+/// [`matrix`] with the environment variables `env` set for every run; returns the summaries
+/// of the reference run and of the others.
+pub fn matrix_env(
+    label: &str,
+    file: &Path,
+    base: &str,
+    sets: &[&str],
+    layouts: &[(usize, &str)],
+    merging: bool,
+    env: &[(&str, &str)],
+) -> (serde_json::Value, Vec<serde_json::Value>) {
     let t0 = Instant::now();
     let run = |(ranks, blocks): (usize, &str)| {
         let dir = super::tmp();
         let b = format!("domain.blocks={blocks}");
         let mut s = sets.to_vec();
         s.push(&b);
-        super::run_ok(ranks, file, &s, dir.path());
+        super::run_ok_env(ranks, file, &s, dir.path(), env);
         let files = super::numbered_outputs(dir.path(), base);
         let sm = super::summary(dir.path());
         (dir, files, sm)
@@ -193,6 +207,7 @@ pub fn matrix(
             assert_eq!(p.len(), n0, "{label}: particle count changed");
         }
     }
+    let mut sums = Vec::new();
     for &l in &layouts[1..] {
         let (_dir, files, sm) = run(l);
         assert_eq!(files.len(), ref_files.len(), "{label} {l:?}: number of outputs");
@@ -203,6 +218,7 @@ pub fn matrix(
             assert_parts_bitwise(a, &read_parts(f), &what);
             super::assert_bitwise(&ref_files[k], f, &what);
         }
+        sums.push(sm);
     }
     drop(ref_dir);
     let n1 = ref_parts.last().unwrap().len();
@@ -213,7 +229,7 @@ pub fn matrix(
         layouts.len(),
         t0.elapsed().as_secs_f64()
     );
-    ref_sum
+    (ref_sum, sums)
 }
 
 /// Sum with Neumaier's compensation (so that a check of conservation over 1e5 particles
