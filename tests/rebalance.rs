@@ -273,14 +273,7 @@ fn balance_keys_are_checked() {
         ("balance.every=1.5", "balance.every"),
         ("balance.often=3", "often"),
     ] {
-        let dir = tmp();
-        let out = dir.path().join("out");
-        let mut c = singleton();
-        let o = c.arg(&file).arg("-o").arg(&out).args(["--set", set]).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
-        assert!(err.contains(key), "{set}: the message names {key}: {err}");
-        assert!(!out.exists(), "{set}: output written");
+        assert_refused(&file, &[set], key);
     }
 }
 

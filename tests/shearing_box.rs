@@ -238,25 +238,7 @@ fn bad_shearing_box_input_is_refused() {
             "domain.boundary[0]",
         ),
     ] {
-        let dir = tmp();
-        let o = singleton()
-            .arg(&nsh)
-            .args(["-q", "-o"])
-            .arg(dir.path())
-            .args(["--set", "domain.n=[8,1,8]", "--set", set])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "--set {set}: exit {:?}\n{err}",
-            o.status.code()
-        );
-        assert!(
-            err.contains(key),
-            "--set {set}: the message does not name {key}:\n{err}"
-        );
+        assert_refused(&nsh, &["domain.n=[8,1,8]", set], key);
     }
     // nsh needs the shearing box.
     let dir = tmp();

@@ -202,24 +202,6 @@ fn bad_azimuthal_input_is_refused() {
         ("problem.waves=[1,1,1]", "z"),
         ("problem.amplitude=0.5", "problem.amplitude"),
     ] {
-        let dir = tmp();
-        let o = singleton()
-            .arg(&sw)
-            .args(["-q", "-o"])
-            .arg(dir.path())
-            .args(["--set", set])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "--set {set}: exit {:?}\n{err}",
-            o.status.code()
-        );
-        assert!(
-            err.contains(key),
-            "--set {set}: the message does not name {key}:\n{err}"
-        );
+        assert_refused(&sw, &[set], key);
     }
 }

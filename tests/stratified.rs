@@ -118,28 +118,6 @@ fn bad_stratified_input_is_refused() {
         ("problem.rho0=-1.0", "problem.rho0"),
         ("particles.init.mass=1.0", "particles.init.mass"),
     ] {
-        let dir = tmp();
-        let o = singleton()
-            .arg(&p)
-            .args(["-q", "-o"])
-            .arg(dir.path())
-            .args(["--set", set])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "--set {set}: exit {:?}\n{err}",
-            o.status.code()
-        );
-        assert!(
-            err.contains(key),
-            "--set {set}: the message does not name {key}:\n{err}"
-        );
-        assert!(
-            !dir.path().join("stratified_0000.h5").exists(),
-            "--set {set}: output written"
-        );
+        assert_refused(&p, &[set], key);
     }
 }

@@ -184,6 +184,31 @@ pub fn run_ok_env(ranks: usize, problem: &Path, sets: &[&str], out: &Path, env: 
     o
 }
 
+/// Runs `problem` as one rank with the overrides `sets` into a new output folder and asserts
+/// that it is refused: exit code 2, a message that names `key`, and no output folder made.
+pub fn assert_refused(problem: &Path, sets: &[&str], key: &str) {
+    let dir = tmp();
+    let out = dir.path().join("out");
+    let mut c = singleton();
+    c.arg(problem).args(["-q", "-o"]).arg(&out);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let o = c.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--set {sets:?}: exit {:?}\n{err}",
+        o.status.code()
+    );
+    assert!(
+        err.contains(key),
+        "--set {sets:?}: the message does not name {key}:\n{err}"
+    );
+    assert!(!out.exists(), "--set {sets:?}: the output folder was made");
+}
+
 /// A fresh temporary folder.
 pub fn tmp() -> tempfile::TempDir {
     tempfile::Builder::new().prefix("piernik-test-").tempdir().unwrap()
