@@ -2,10 +2,12 @@
 //! the particles of an output counted per block for a chosen block size (the box tiled, or
 //! each block taken as a finer one with as many particles per cell, to reach large rank
 //! counts), each block's cost from a model of cells and particles fitted to
-//! a run's timers, the blocks placed along the Hilbert curve ([`crate::mesh::balance`]), and
-//! each rank's step time as its work plus its ghost exchange under the latency–bandwidth
-//! model of `docs/performance.md`. It predicts the load imbalance and the parallel efficiency,
-//! with the placement weighted by cost and with the equal-count placement of a static run.
+//! a run's timers, the blocks placed along the Hilbert curve as a run places them
+//! ([`crate::mesh::balance::place_phased`]), and the step time as the slowest rank's fluid
+//! work, plus the slowest rank's particle work (each phase ends with an exchange every rank
+//! waits for), plus the slowest rank's ghost exchange under the latency–bandwidth model of
+//! `docs/performance.md`. It predicts the load imbalance and the parallel efficiency, with
+//! the placement weighted by cost and with the equal-count placement of a static run.
 
 use crate::mesh::balance;
 
@@ -43,7 +45,8 @@ pub struct Prediction {
     pub nb: [usize; 3],
     /// Ranks.
     pub ranks: usize,
-    /// The slowest rank's work over the mean (cost-weighted placement).
+    /// The slowest ranks' work, summed over the phases, over the mean (cost-weighted
+    /// placement; [`balance::phased_imbalance`]).
     pub imbalance: f64,
     /// The same with as many blocks on each rank (no balancing).
     pub imbalance_static: f64,
@@ -100,9 +103,9 @@ pub fn block_counts(
     Some((nb, counts))
 }
 
-/// The step time of each rank for the placement `owner` of blocks of `bs` cells per active
-/// dimension with particle counts `counts` on the block grid `nb` (periodic), and the total
-/// work.
+/// The fluid work, the particle work and the ghost exchange time of each rank for the
+/// placement `owner` of blocks of `bs` cells per active dimension with particle counts
+/// `counts` on the block grid `nb` (periodic).
 #[allow(clippy::too_many_arguments)]
 fn rank_times(
     active: [bool; 3],
@@ -113,17 +116,18 @@ fn rank_times(
     ranks: usize,
     cost: &CostModel,
     net: &NetModel,
-) -> (Vec<f64>, f64) {
+) -> [Vec<f64>; 3] {
     let active: Vec<usize> = (0..3).filter(|&d| active[d]).collect();
     let nd = active.len().max(1);
     let cells = bs.powi(nd as i32);
     let face = bs.powi(nd as i32 - 1);
-    let mut work = vec![0.0; ranks];
+    let (mut gas, mut part) = (vec![0.0; ranks], vec![0.0; ranks]);
     let mut bytes = vec![0.0; ranks];
     let mut peers: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); ranks];
     for b in 0..counts.len() {
         let r = owner[b];
-        work[r] += cost.cell_s * cells + cost.particle_s * counts[b];
+        gas[r] += cost.cell_s * cells;
+        part[r] += cost.particle_s * counts[b];
         let i = balance::block_coords(nb, b);
         for &d in &active {
             if nb[d] == 1 {
@@ -143,14 +147,11 @@ fn rank_times(
             }
         }
     }
-    let total = work.iter().sum();
     let allreduce = net.latency_s * (ranks as f64).log2().ceil();
-    let t = (0..ranks)
-        .map(|r| {
-            work[r] + bytes[r] / net.bandwidth + net.latency_s * (net.exchanges * peers[r].len()) as f64 + allreduce
-        })
+    let comm = (0..ranks)
+        .map(|r| bytes[r] / net.bandwidth + net.latency_s * (net.exchanges * peers[r].len()) as f64 + allreduce)
         .collect();
-    (t, total)
+    [gas, part, comm]
 }
 
 /// The prediction for the blocks `nb` of `bs` cells per `active` dimension with particle
@@ -171,20 +172,20 @@ pub fn predict(
     let nd = active.iter().filter(|&&a| a).count().max(1) as i32;
     let bs = bs as f64 * scale;
     let counts: Vec<f64> = counts.iter().map(|&c| c * scale.powi(nd)).collect();
-    let block_cost: Vec<f64> = counts
-        .iter()
-        .map(|&c| cost.cell_s * bs.powi(nd) + cost.particle_s * c)
-        .collect();
+    let gas = vec![cost.cell_s * bs.powi(nd); counts.len()];
+    let part: Vec<f64> = counts.iter().map(|&c| cost.particle_s * c).collect();
     let eval = |owner: &[usize]| {
-        let (t, total) = rank_times(active, nb, bs, &counts, owner, ranks, cost, net);
-        let step = t.iter().fold(0.0f64, |m, &x| m.max(x));
+        let phases = rank_times(active, nb, bs, &counts, owner, ranks, cost, net);
+        let max = |v: &[f64]| v.iter().fold(0.0f64, |m, &x| m.max(x));
+        let step = phases.iter().map(|v| max(v)).sum::<f64>();
+        let total: f64 = phases[..2].iter().flatten().sum();
         (
-            balance::imbalance(owner, &block_cost, ranks),
+            balance::phased_imbalance(owner, &[&gas, &part], ranks),
             total / (ranks as f64 * step),
             step,
         )
     };
-    let weighted = balance::place(nb, &block_cost, ranks);
+    let weighted = balance::place_phased(nb, &gas, &part, ranks);
     let even = balance::place(nb, &vec![1.0; counts.len()], ranks);
     let (imbalance, efficiency, step_s) = eval(&weighted);
     let (imbalance_static, efficiency_static, _) = eval(&even);
@@ -236,13 +237,19 @@ mod tests {
             (p.imbalance - 1.0).abs() < 1e-12 && (p.efficiency - 1.0).abs() < 1e-12,
             "{p:?}"
         );
-        // All the particles in one corner block of the untiled box: the even placement puts
-        // that block's rank far above the mean; the weighted one gives it the block alone.
-        let corner: [Vec<f64>; 3] = [vec![0.01; 4096], vec![0.01; 4096], vec![0.5; 4096]];
+        // All the particles in the corner quarter [0, 0.25)^2 of the untiled box, four blocks
+        // of 8^2 that follow each other on the curve: the even placement puts them on one or
+        // two ranks, far above the mean; the weighted one shares them out.
+        let mut corner: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for k in 0..4096 {
+            corner[0].push(0.25 * ((k % 64) as f64 + 0.5) / 64.0);
+            corner[1].push(0.25 * ((k / 64) as f64 + 0.5) / 64.0);
+            corner[2].push(0.5);
+        }
         let (nb, counts) = block_counts([n, n, 1], lo, hi, act, &corner, 1, 8).unwrap();
         let p = predict(act, nb, 8, &counts, 8, 4.0, &cost, &net);
         assert!(p.imbalance_static > 4.0, "{p:?}");
-        assert!(p.imbalance < p.imbalance_static, "{p:?}");
+        assert!(p.imbalance < 0.6 * p.imbalance_static, "{p:?}");
         assert!(block_counts([n, n, 1], lo, hi, act, &x, 1, 24).is_none());
     }
 }
