@@ -172,8 +172,11 @@ impl Sim<'_> {
         let steps = b.steps.max(1) as f64;
         self.bal.last_imbalance = measured;
         self.bal.checks += 1;
-        let due = self.bal.shuffle || measured > 1.0 + self.bal.tolerance;
-        if due {
+        // Rank 0's word decides (the reductions give every rank the same numbers, but a
+        // placement that differed between ranks would not be noticed until too late).
+        let mut due = [(self.bal.shuffle || measured > 1.0 + self.bal.tolerance) as u8];
+        self.comm.process_at_rank(0).broadcast_into(&mut due[..]);
+        if due[0] != 0 {
             // The rates: seconds per cell update, per particle step.
             let (alpha, beta) = rates(&sum);
             let (gas, part) = self.block_costs(alpha, beta, steps);
@@ -188,14 +191,19 @@ impl Sim<'_> {
                 balance::phased_imbalance(&new, &[&gas, &part], n),
             );
             let better = then <= now - 0.5 * self.bal.tolerance && then < now;
-            if new != dec.owner && (self.bal.shuffle || better) {
+            let go = new != dec.owner && (self.bal.shuffle || better);
+            let mut msg: Vec<u64> = std::iter::once(go as u64)
+                .chain(new.iter().map(|&r| r as u64))
+                .collect();
+            self.comm.process_at_rank(0).broadcast_into(&mut msg[..]);
+            if msg[0] != 0 {
                 if self.rank == 0 {
                     log::debug!(
                         "step {}: work imbalance {measured:.3}, predicted {now:.3} -> {then:.3} (alpha {alpha:.3e} s/cell, beta {beta:.3e} s/particle): blocks move",
                         self.step
                     );
                 }
-                self.move_blocks_to(new);
+                self.move_blocks_to(msg[1..].iter().map(|&r| r as usize).collect());
             }
         }
         self.bal.reset();
