@@ -8,10 +8,10 @@
 //! (the ghost exchanges between the sweeps, the migration after the drift): the fluid's
 //! α·cells_b and the particles' β·particles_b + c_b. α is the seconds per cell update of
 //! everything but the particles (sweeps, field steps, sources) and β the seconds per
-//! particle step (kicks, drift, migration, halos, deposits, collisions; message waits
-//! excluded), both summed over all ranks since the last check; c_b is the block's own
-//! seconds of Monte Carlo coagulation, whose cost grows with the square of the swarms per
-//! cell rather than with their number. Rates summed over ranks are smooth where one block's
+//! particle step (kicks, drift, deposits, collisions; the migration and the halo copies,
+//! timed with the exchanges, and message waits excluded), both summed over all ranks since
+//! the last check; c_b is the block's own seconds of Monte Carlo coagulation, whose cost
+//! grows with the square of the swarms per cell rather than with their number. Rates summed over ranks are smooth where one block's
 //! timer is not; the model holds because every cell runs the same scheme and the particle
 //! step is linear in the particles. The imbalance that a check measures and a placement is
 //! judged by is the sum over the phases of the slowest rank's work over the mean total
@@ -35,6 +35,20 @@ use crate::fluid::Block;
 use crate::mesh::balance;
 use crate::particles::Particles;
 
+/// Work seconds and counts of one rank, indexed by [`WORK`], [`PART`], [`COAG`], [`CELLS`]
+/// and [`PARTICLES`].
+type Totals = [f64; 5];
+/// All the work of the steps (exchanges excluded).
+const WORK: usize = 0;
+/// The particles' part of it.
+const PART: usize = 1;
+/// The coagulation's part of that.
+const COAG: usize = 2;
+/// Cell updates.
+const CELLS: usize = 3;
+/// Particle steps.
+const PARTICLES: usize = 4;
+
 /// The measurement and the record of the load balance on one rank.
 #[derive(Debug, Clone, Default)]
 pub struct Balancer {
@@ -45,16 +59,11 @@ pub struct Balancer {
     /// `PIERNIK_MPI_BALANCE=shuffle`: every check draws a new placement at random (keyed by
     /// the step), whatever the work: the tests of placement independence.
     shuffle: bool,
-    /// This rank's work since the last check: all of it, the particles' part, steps done.
-    work_s: f64,
-    particle_s: f64,
+    /// This rank's [`Totals`] since the last check, and the steps they cover.
+    since: Totals,
     steps: u64,
-    /// Cell updates and particle steps since the last check.
-    cell_steps: f64,
-    particle_steps: f64,
-    /// The same over the whole run (this rank): work, particle work, coagulation work, cell
-    /// updates, particle steps.
-    run: [f64; 5],
+    /// The same over the whole run.
+    run: Totals,
     /// Checks made, placements changed, blocks moved (over the run).
     pub checks: u64,
     pub moves: u64,
@@ -81,47 +90,49 @@ impl Balancer {
 
     /// Counts `s` seconds of particle work (exchanges excluded) of the step under way.
     pub(super) fn particle_work(&mut self, s: f64) {
-        self.particle_s += s;
-        self.run[1] += s;
+        self.add(PART, s);
     }
 
     /// Counts `s` seconds of coagulation (part of the particle work).
     pub(super) fn coag_work(&mut self, s: f64) {
-        self.run[2] += s;
+        self.add(COAG, s);
     }
 
     /// Counts a step done: `work` seconds in all (exchanges excluded), over `cells` cells
     /// and `particles` particles.
     pub(super) fn record(&mut self, work: f64, cells: usize, particles: usize) {
-        self.work_s += work;
+        self.add(WORK, work);
+        self.add(CELLS, cells as f64);
+        self.add(PARTICLES, particles as f64);
         self.steps += 1;
-        self.cell_steps += cells as f64;
-        self.particle_steps += particles as f64;
-        self.run[0] += work;
-        self.run[3] += cells as f64;
-        self.run[4] += particles as f64;
+    }
+
+    /// Adds `x` to entry `k` of the totals since the last check and of the run's.
+    fn add(&mut self, k: usize, x: f64) {
+        self.since[k] += x;
+        self.run[k] += x;
     }
 
     /// The rates of the whole run, summed over the ranks: seconds per cell update (all but
     /// the particle work) and per particle step (the particle work without coagulation).
     /// Collective.
     pub(super) fn run_rates(&self, comm: &mpi::topology::SimpleCommunicator) -> (f64, f64) {
-        let mut s = [0.0; 5];
+        let mut s = Totals::default();
         comm.all_reduce_into(&self.run[..], &mut s[..], SystemOperation::sum());
         rates(&s)
     }
 
     fn reset(&mut self) {
-        (self.work_s, self.particle_s, self.steps) = (0.0, 0.0, 0);
-        (self.cell_steps, self.particle_steps) = (0.0, 0.0);
+        (self.since, self.steps) = (Totals::default(), 0);
     }
 }
 
 /// α (seconds per cell update) and β (seconds per particle step) from the sums of work,
 /// particle work, coagulation work, cell updates and particle steps.
-fn rates(s: &[f64; 5]) -> (f64, f64) {
-    let alpha = if s[3] > 0.0 { (s[0] - s[1]).max(0.0) / s[3] } else { 0.0 };
-    let beta = if s[4] > 0.0 { (s[1] - s[2]).max(0.0) / s[4] } else { 0.0 };
+fn rates(s: &Totals) -> (f64, f64) {
+    let per = |work: f64, count: f64| if count > 0.0 { work.max(0.0) / count } else { 0.0 };
+    let alpha = per(s[WORK] - s[PART], s[CELLS]);
+    let beta = per(s[PART] - s[COAG], s[PARTICLES]);
     (alpha, beta)
 }
 
@@ -152,20 +163,18 @@ impl Sim<'_> {
         }
         let t0 = std::time::Instant::now();
         let b = &self.bal;
-        let coag: f64 = self.parts.as_ref().map_or(0.0, |p| p.coag_block_s.iter().sum());
-        let local = [b.work_s, b.particle_s, coag, b.cell_steps, b.particle_steps];
-        let mut sum = [0.0; 5];
+        let mut sum = Totals::default();
         self.comm
-            .all_reduce_into(&local[..], &mut sum[..], SystemOperation::sum());
+            .all_reduce_into(&b.since[..], &mut sum[..], SystemOperation::sum());
         // The slowest rank in each phase: the fluid's (all but the particle work) and the
         // particles'.
-        let phases = [b.work_s - b.particle_s, b.particle_s];
+        let phases = [b.since[WORK] - b.since[PART], b.since[PART]];
         let mut max = [0.0; 2];
         self.comm
             .all_reduce_into(&phases[..], &mut max[..], SystemOperation::max());
         let n = self.setup.dec.nranks;
-        let measured = if sum[0] > 0.0 {
-            (max[0] + max[1]) / (sum[0] / n as f64)
+        let measured = if sum[WORK] > 0.0 {
+            (max[0] + max[1]) / (sum[WORK] / n as f64)
         } else {
             1.0
         };

@@ -112,21 +112,23 @@ impl Setup {
             self.dec.blocks.len(),
             crate::mesh::NG
         );
-        // Cells and initial particles per rank, and the slowest rank's share of each over
-        // the mean.
-        let nr = self.dec.nranks;
-        let mut parts = vec![0usize; nr];
+        // Cells and initial particles per block and per rank, and the slowest rank's share of
+        // each over the mean.
+        let (dec, nr) = (&self.dec, self.dec.nranks);
+        let cells_b: Vec<f64> = dec
+            .blocks
+            .iter()
+            .map(|g| g.n.iter().product::<usize>() as f64)
+            .collect();
+        let mut parts_b = vec![0.0; dec.blocks.len()];
         for p in &self.particles {
-            parts[self.dec.owner[crate::particles::push::owner_block(d, &self.dec, p.x)]] += 1;
+            parts_b[crate::particles::push::owner_block(d, dec, p.x)] += 1.0;
         }
-        let mut cells = vec![0usize; nr];
-        for (b, g) in self.dec.blocks.iter().enumerate() {
-            cells[self.dec.owner[b]] += g.n.iter().product::<usize>();
-        }
+        let per_rank = |v: &[f64], r: usize| -> f64 { (0..v.len()).filter(|&b| dec.owner[b] == r).map(|b| v[b]).sum() };
         for r in 0..nr {
-            let lb = self.dec.local_blocks(r);
+            let lb = dec.local_blocks(r);
             let np = if self.cfg.particles.is_some() {
-                format!(", {} particles", parts[r])
+                format!(", {} particles", per_rank(&parts_b, r))
             } else {
                 String::new()
             };
@@ -134,23 +136,16 @@ impl Setup {
                 "  rank {r:<5} blocks {} ({}), {} cells{np}\n",
                 id_ranges(&lb),
                 lb.len(),
-                cells[r]
+                per_rank(&cells_b, r)
             );
         }
-        let ratio = |v: &[usize]| {
-            let sum: usize = v.iter().sum();
-            if sum == 0 {
-                1.0
-            } else {
-                *v.iter().max().unwrap() as f64 * nr as f64 / sum as f64
-            }
-        };
+        let ratio = |v: &[f64]| crate::mesh::balance::imbalance(&dec.owner, v, nr);
         let every = self.cfg.balance_every();
         s += &format!(
             "  load       slowest rank over mean: cells {:.3}{}; balance {}\n",
-            ratio(&cells),
+            ratio(&cells_b),
             if self.cfg.particles.is_some() {
-                format!(", initial particles {:.3}", ratio(&parts))
+                format!(", initial particles {:.3}", ratio(&parts_b))
             } else {
                 String::new()
             },
