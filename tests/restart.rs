@@ -669,15 +669,31 @@ fn a_redone_step_puts_the_particles_back_exactly() {
     // kept by their positions and velocities and a log of the migration (blocks handing
     // particles on) and of the sort by cell (step 17 sorts); with them, by a whole copy.
     // Either way the redone run must give the same bits on every decomposition: a particle
-    // put back wrongly would show.
-    for (sticking, step) in [("none", 5), ("none", 17), ("radius", 5)] {
+    // put back wrongly would show. With back-reaction the opening kick of a step reuses the
+    // kick lists of the closing kick before it, which a redo must forget.
+    for (sticking, br, step) in [
+        ("none", false, 5),
+        ("none", false, 17),
+        ("radius", false, 5),
+        ("none", true, 5),
+    ] {
         let mut first: Option<(PathBuf, tempfile::TempDir)> = None;
-        for (ranks, blocks) in [(1, "[1,1]"), (2, "[2,2]"), (2, "[4,1]")] {
+        // (The fault doubles the Courant number of the last rank only, which is the whole
+        // run's only where the gas is the same on every rank: the back-reacting drag makes it
+        // differ, so that case changes the block layout on one rank.)
+        let layouts = if br {
+            [(1, "[1,1]"), (1, "[2,2]"), (1, "[4,1]")]
+        } else {
+            [(1, "[1,1]"), (2, "[2,2]"), (2, "[4,1]")]
+        };
+        for (ranks, blocks) in layouts {
             let sets = [
                 format!("particles.sticking.mode=\"{sticking}\""),
                 format!("domain.blocks={blocks}"),
+                format!("particles.backreaction={br}"),
             ];
-            let what = format!("sticking {sticking}, redo of step {step}, {ranks} ranks, blocks {blocks}");
+            let what =
+                format!("sticking {sticking}, back-reaction {br}, redo of step {step}, {ranks} ranks, blocks {blocks}");
             let d = redone_particle_run(ranks, "redo", step, &sets, &what);
             let last = out_file(d.path(), "dust_in_gas", 3);
             let parts = read_parts(&last);

@@ -96,6 +96,7 @@ impl Snapshot {
                 }
             }
             (ps.lost, ps.pushes, ps.merges, ps.stick_rounds) = self.counters;
+            ps.forget_lists();
             ps.stray = 0;
             ps.coag_runaway = 0;
         }

@@ -19,7 +19,7 @@ use crate::config::FluidKind;
 use crate::exchange::particles::Peers;
 use crate::fluid::{EN, MX};
 use crate::particles::backreaction as br;
-use crate::particles::kick_list::{AtParticle, CellTable, KickList, HALO};
+use crate::particles::kick_list::{AtChunk, CellTable, KickList, CHUNK};
 use crate::particles::push::{
     drift_sheared, kick_block, kick_drift_block, kick_drift_block_from, owner_block, place, KickPar, KickScratch, Place,
 };
@@ -88,6 +88,13 @@ pub struct PartSim {
     rho_d: Vec<Vec<f64>>,
     /// Per local block: own particles and the halo copies in the deposit order.
     kick_lists: Vec<KickList>,
+    /// Whether the kick lists and halo copies are those of the particles as they are but
+    /// for their velocities: set by a closing kick that nothing after it in the step
+    /// changes (no collisions), taken by the next opening kick, and forgotten whenever the
+    /// particles or the blocks change otherwise (a redo, blocks moved).
+    lists_current: bool,
+    /// Where the halo copies of the last [`Sim::collect_halos`] came from.
+    links: HaloLinks,
     /// The gas and dust per cell of the block being kicked.
     table: CellTable,
     order: Vec<usize>,
@@ -162,6 +169,8 @@ impl PartSim {
             halos: Vec::new(),
             rho_d: Vec::new(),
             kick_lists: Vec::new(),
+            lists_current: false,
+            links: HaloLinks::default(),
             coag_block_s: Vec::new(),
             table: CellTable::default(),
             order: Vec::new(),
@@ -210,7 +219,18 @@ impl PartSim {
             Vec::new()
         };
         self.kick_lists = vec![KickList::default(); nl];
+        self.lists_current = false;
+        self.links = HaloLinks {
+            out: vec![Vec::new(); n],
+            inp: vec![Vec::new(); n],
+            ..HaloLinks::default()
+        };
         self.coag_block_s = vec![0.0; nl];
+    }
+
+    /// Forgets the kick lists (the particles were changed by something other than a kick).
+    pub(super) fn forget_lists(&mut self) {
+        self.lists_current = false;
     }
 
     /// The particles of the local blocks, taken out (to be given back with
@@ -223,6 +243,17 @@ impl PartSim {
     pub fn count(&self) -> usize {
         self.blocks.iter().map(|b| b.len()).sum()
     }
+}
+
+/// Where each halo copy came from, so that the velocities alone can be sent again: per
+/// local copy (source block, particle, target block, place among its copies); per peer the
+/// (block, particle) of each record sent, in order, and the (block, place) of each record
+/// received.
+#[derive(Debug, Default)]
+struct HaloLinks {
+    local: Vec<[u32; 4]>,
+    out: Vec<Vec<[u32; 2]>>,
+    inp: Vec<Vec<[u32; 2]>>,
 }
 
 /// The collision variant of a run.
@@ -270,8 +301,8 @@ impl Sim<'_> {
                 _ => 0.0,
             };
             let ps = self.parts.as_mut().unwrap();
-            for p in ps.blocks.iter_mut() {
-                drift_sheared(&self.setup.dom, p, dt, shear);
+            for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
+                drift_sheared(&self.setup.dom, Some(&b.geom), p, dt, shear);
             }
         } else {
             // Kick (the gas at the particles kept from the closing kick) and drift in one.
@@ -335,6 +366,8 @@ impl Sim<'_> {
         self.kick_all(0.5 * dt);
         let ps = self.parts.as_mut().unwrap();
         ps.pushes += ps.count() as u64;
+        // Nothing changes the particles before the next opening kick but collisions.
+        ps.lists_current = ps.backreaction && ps.sticking.is_none() && ps.coag.is_none();
         // Collisions between the particles where the step left them (velocities at t + dt).
         self.stick();
         self.coagulate(dt);
@@ -406,8 +439,15 @@ impl Sim<'_> {
             }
             return;
         }
-        let w = self.parts.as_ref().unwrap().par.kernel.reach() as i64;
-        self.collect_halos([0, 1, 2].map(|d| if self.setup.dom.active[d] { w } else { 0 }));
+        // The lists of the previous kick serve again if the particles have only been kicked
+        // since (a closing kick and the next opening one): their velocities are taken again.
+        let reuse = std::mem::take(&mut self.parts.as_mut().unwrap().lists_current);
+        if reuse {
+            self.refresh_halo_velocities();
+        } else {
+            let w = self.parts.as_ref().unwrap().par.kernel.reach() as i64;
+            self.collect_halos([0, 1, 2].map(|d| if self.setup.dom.active[d] { w } else { 0 }));
+        }
         let (dom, comm) = (&self.setup.dom, self.comm);
         let PartSim {
             par,
@@ -426,7 +466,11 @@ impl Sim<'_> {
         for li in 0..blocks.len() {
             let g = &self.blocks[li].geom;
             let kl = &mut kick_lists[li];
-            kl.build(dom, par.kernel, g, &blocks[li], &halos[li]);
+            if reuse {
+                kl.refresh_velocities(&blocks[li], &halos[li]);
+            } else {
+                kl.build(dom, par.kernel, g, &blocks[li], &halos[li]);
+            }
             let rd = &mut rho_d[li];
             rd.fill(0.0);
             kl.deposit_dust(g, vol, rd);
@@ -464,36 +508,41 @@ impl Sim<'_> {
             }
             let own = &mut blocks[li];
             let g = b.geom.clone();
-            let kick = |e: usize, at: AtParticle| -> [f64; 4] {
-                let (v, mass) = (kl.v[e], kl.mass[e]);
-                let eps = at.rho_d / at.rho_g;
-                let (vbar, u) = (at.vbar, at.u);
-                let (v1, gain) = if let Some((fr, ck)) = &ck {
-                    // The frame's terms act on particle, dust and gas within the kick; the gas
-                    // gets only the drag's share (its own frame forces come with the kick).
-                    let a = crate::particles::rotating::accel_at(par, fr, kl.z[e]);
-                    let f = [fr.pressure_force(), 0.0, fr.gravity_z(kl.z[e])];
-                    let (v1, iv) = ck.kick(v, vbar, u, a, f, eps);
-                    let (j, work) = crate::disk::kicks::drag_share(fr, v, v1, iv, a, h);
-                    (v1, [mass * j[0], mass * j[1], mass * j[2], mass * work])
+            let mut v1s = [[0.0; 3]; CHUNK];
+            let kick = |r: std::ops::Range<usize>, at: &AtChunk, gain: &mut [[f64; 4]]| {
+                if ck.is_none() && !epstein {
+                    // The plain kick, vectorized over the chunk.
+                    dk.kick_chunk(&kl.v[r.clone()], &kl.mass[r.clone()], at, par.accel, &mut v1s, gain);
                 } else {
-                    let (v1, vm) = if epstein {
-                        let ts = par.epstein_time(kl.grain_mass[e], at.rho_g, at.cs);
-                        br::DispersedKick::new(ts, h).kick(v, vbar, u, par.accel, eps)
-                    } else {
-                        dk.kick(v, vbar, u, par.accel, eps)
-                    };
-                    // What the drag took from the gas: the particle's gain less the external
-                    // acceleration's impulse and work.
-                    (v1, br::drag_gain(mass, v, v1, par.accel, h, vm))
-                };
-                let i = kl.src[e];
-                if i != HALO {
-                    for q in 0..3 {
-                        own.v[q][i as usize] = v1[q];
+                    for (j, e) in r.clone().enumerate() {
+                        let (v, mass, at) = (kl.v[e], kl.mass[e], at.at(j));
+                        let eps = at.rho_d / at.rho_g;
+                        let (vbar, u) = (at.vbar, at.u);
+                        (v1s[j], gain[j]) = if let Some((fr, ck)) = &ck {
+                            // The frame's terms act on particle, dust and gas within the
+                            // kick; the gas gets only the drag's share (its own frame forces
+                            // come with the kick).
+                            let a = crate::particles::rotating::accel_at(par, fr, kl.z[e]);
+                            let f = [fr.pressure_force(), 0.0, fr.gravity_z(kl.z[e])];
+                            let (v1, iv) = ck.kick(v, vbar, u, a, f, eps);
+                            let (j, work) = crate::disk::kicks::drag_share(fr, v, v1, iv, a, h);
+                            (v1, [mass * j[0], mass * j[1], mass * j[2], mass * work])
+                        } else {
+                            let ts = par.epstein_time(kl.grain_mass[e], at.rho_g, at.cs);
+                            let (v1, vm) = br::DispersedKick::new(ts, h).kick(v, vbar, u, par.accel, eps);
+                            // What the drag took from the gas: the particle's gain less the
+                            // external acceleration's impulse and work.
+                            (v1, br::drag_gain(mass, v, v1, par.accel, h, vm))
+                        };
                     }
                 }
-                gain
+                for (j, e) in r.enumerate() {
+                    if let Some(i) = kl.own_index(e) {
+                        for q in 0..3 {
+                            own.v[q][i] = v1s[j][q];
+                        }
+                    }
+                }
             };
             // (The momenta and the energy are consecutive variables.)
             if gas.nvar > EN {
@@ -516,6 +565,11 @@ impl Sim<'_> {
         }
         for o in ps.out.iter_mut() {
             o.clear();
+        }
+        let links = &mut ps.links;
+        links.local.clear();
+        for l in links.out.iter_mut().chain(links.inp.iter_mut()) {
+            l.clear();
         }
         let local = &dec.local_index;
         for li in 0..ps.blocks.len() {
@@ -547,8 +601,13 @@ impl Sim<'_> {
                     let rec = p.get(i);
                     let owner = dec.owner[nb];
                     if owner == self.rank {
-                        ps.halos[local[nb]].push(Halo { p: rec, shift });
+                        let to = local[nb];
+                        links
+                            .local
+                            .push([li as u32, i as u32, to as u32, ps.halos[to].len() as u32]);
+                        ps.halos[to].push(Halo { p: rec, shift });
                     } else if let Some(k) = ps.peers.index(owner) {
+                        links.out[k].push([li as u32, i as u32]);
                         ps.out[k].push(f64::from_bits(nb as u64));
                         ps.out[k].extend_from_slice(&shift);
                         ps.out[k].extend_from_slice(&rec.to_words());
@@ -558,13 +617,43 @@ impl Sim<'_> {
             }
         }
         ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
-        for buf in &ps.inp {
+        for (buf, links) in ps.inp.iter().zip(ps.links.inp.iter_mut()) {
             for rec in buf.chunks_exact(RECORD + 4) {
                 let nb = rec[0].to_bits() as usize;
-                ps.halos[local[nb]].push(Halo {
+                let to = local[nb];
+                links.push([to as u32, ps.halos[to].len() as u32]);
+                ps.halos[to].push(Halo {
                     p: Particle::from_words(&rec[4..]),
                     shift: [rec[1], rec[2], rec[3]],
                 });
+            }
+        }
+        self.exchange_s += t0.elapsed().as_secs_f64();
+    }
+
+    /// The velocities of the halo copies of the last [`Sim::collect_halos`] taken again from
+    /// their particles, which have not moved or changed otherwise since.
+    fn refresh_halo_velocities(&mut self) {
+        let t0 = Instant::now();
+        let ps = self.parts.as_mut().unwrap();
+        for &[from, i, to, at] in &ps.links.local {
+            let p = &ps.blocks[from as usize];
+            let i = i as usize;
+            ps.halos[to as usize][at as usize].p.v = [p.v[0][i], p.v[1][i], p.v[2][i]];
+        }
+        for (o, links) in ps.out.iter_mut().zip(&ps.links.out) {
+            o.clear();
+            for &[from, i] in links {
+                let p = &ps.blocks[from as usize];
+                let i = i as usize;
+                o.extend_from_slice(&[p.v[0][i], p.v[1][i], p.v[2][i]]);
+            }
+        }
+        ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        for (buf, links) in ps.inp.iter().zip(&ps.links.inp) {
+            assert_eq!(buf.len(), 3 * links.len(), "halo velocities for every halo copy");
+            for (v, &[to, at]) in buf.chunks_exact(3).zip(links) {
+                ps.halos[to as usize][at as usize].p.v = [v[0], v[1], v[2]];
             }
         }
         self.exchange_s += t0.elapsed().as_secs_f64();

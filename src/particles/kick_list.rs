@@ -20,13 +20,15 @@ use super::{Kernel, Particles};
 use crate::fluid::{Block, Fluid, MX, RHO};
 use crate::mesh::{BlockGeom, Domain};
 
-/// [`KickList::src`] of a halo copy.
-pub const HALO: u32 = u32::MAX;
+/// The bit of [`KickList::src`] that marks a halo copy (the rest is its index among the
+/// block's halo copies).
+pub const HALO: u32 = 1 << 31;
 
 /// One block's particles and halo copies in the deposit order, with their stencils.
 #[derive(Debug, Default, Clone)]
 pub struct KickList {
-    /// Per entry: the index of the block's own particle, or [`HALO`].
+    /// Per entry: the index of the block's own particle, or [`HALO`] with the index of the
+    /// halo copy.
     pub src: Vec<u32>,
     /// Block-layout index of the stencil's first cell.
     pub cell: Vec<u32>,
@@ -47,6 +49,8 @@ pub struct KickList {
     /// Per block-layout cell: interior.
     interior: Vec<bool>,
     tmp: Vec<Unsorted>,
+    /// Per entry before the sort: whether its stencil is inside, its weights.
+    tmp_st: Vec<(bool, [[f64; 3]; 3])>,
     perm: Vec<(u64, u32)>,
     count: Vec<u32>,
 }
@@ -76,15 +80,67 @@ pub struct AtParticle {
     pub vbar: [f64; 3],
 }
 
+/// Entries kicked together: their gathers, then their kicks (independent of each other, so
+/// that the core overlaps them and a plain kick vectorizes), then their deposits in the
+/// list's order.
+pub const CHUNK: usize = 64;
+
+/// What the kicks of up to [`CHUNK`] consecutive entries read (see [`AtParticle`]), one
+/// array per quantity, indexed by the entry's place in the chunk.
+#[derive(Debug, Clone)]
+pub struct AtChunk {
+    /// Gas density.
+    pub rho_g: [f64; CHUNK],
+    /// Gas velocity, per component.
+    pub u: [[f64; CHUNK]; 3],
+    /// Gas sound speed (0 unless the table has sound speeds).
+    pub cs: [f64; CHUNK],
+    /// Dust density.
+    pub rho_d: [f64; CHUNK],
+    /// Mean dust velocity, per component.
+    pub vbar: [[f64; CHUNK]; 3],
+}
+
+impl Default for AtChunk {
+    fn default() -> AtChunk {
+        AtChunk {
+            rho_g: [0.0; CHUNK],
+            u: [[0.0; CHUNK]; 3],
+            cs: [0.0; CHUNK],
+            rho_d: [0.0; CHUNK],
+            vbar: [[0.0; CHUNK]; 3],
+        }
+    }
+}
+
+impl AtChunk {
+    /// What the entry at place `j` of the chunk reads.
+    #[inline(always)]
+    pub fn at(&self, j: usize) -> AtParticle {
+        AtParticle {
+            rho_g: self.rho_g[j],
+            u: [self.u[0][j], self.u[1][j], self.u[2][j]],
+            cs: self.cs[j],
+            rho_d: self.rho_d[j],
+            vbar: [self.vbar[0][j], self.vbar[1][j], self.vbar[2][j]],
+        }
+    }
+}
+
 /// Per block-layout cell the values the gather interpolates, interleaved: gas density,
 /// the gas velocity's three components, dust density and the dust momentum's three.
 #[derive(Debug, Default, Clone)]
 pub struct CellTable {
     /// One record per cell.
-    pub cells: Vec<[f64; 8]>,
+    pub cells: Vec<CellRecord>,
     /// Per cell the gas sound speed (empty unless asked for).
     pub cs: Vec<f64>,
 }
+
+/// One cell of a [`CellTable`], on a cache line of its own.
+#[derive(Debug, Default, Clone, Copy)]
+#[repr(C, align(64))]
+pub struct CellRecord(pub [f64; 8]);
 
 impl CellTable {
     /// The table of block `b` for gas `gas` and the deposited dust `dust` (density and
@@ -100,7 +156,7 @@ impl CellTable {
         self.cells.extend((0..len).map(|c| {
             let r = rho[c];
             let ir = 1.0 / r;
-            [r, m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]]
+            CellRecord([r, m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]])
         }));
         self.cs.clear();
         if sound {
@@ -209,40 +265,53 @@ fn kick_each_shaped<const N: usize, const NX: usize, const NY: usize, const NZ: 
     inv_vol: f64,
     arr: &mut [f64],
     first: usize,
-    f: &mut impl FnMut(usize, AtParticle) -> [f64; 4],
+    f: &mut impl FnMut(std::ops::Range<usize>, &AtChunk, &mut [[f64; 4]]),
 ) {
     let st = strides(g);
     let sound = !t.cs.is_empty();
-    for e in 0..l.src.len() {
-        let mut s = [0.0; 8];
-        let mut cs = 0.0;
-        walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
-            let r = &t.cells[c];
-            for q in 0..8 {
-                s[q] += w * r[q];
+    let mut at = AtChunk::default();
+    let mut gain = [[0.0; 4]; CHUNK];
+    let n = l.src.len();
+    let mut e0 = 0;
+    while e0 < n {
+        let e1 = (e0 + CHUNK).min(n);
+        for e in e0..e1 {
+            let j = e - e0;
+            let mut s = [0.0; 8];
+            let mut cs = 0.0;
+            walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
+                let r = &t.cells[c].0;
+                for q in 0..8 {
+                    s[q] += w * r[q];
+                }
+                if sound {
+                    cs += w * t.cs[c];
+                }
+            });
+            at.rho_g[j] = s[0];
+            at.cs[j] = cs;
+            for q in 0..3 {
+                at.u[q][j] = s[1 + q];
             }
-            if sound {
-                cs += w * t.cs[c];
+            if s[4] <= 0.0 {
+                at.rho_d[j] = 0.0;
+                for q in 0..3 {
+                    at.vbar[q][j] = l.v[e][q];
+                }
+            } else {
+                let ir = 1.0 / s[4];
+                at.rho_d[j] = s[4];
+                for q in 0..3 {
+                    at.vbar[q][j] = s[5 + q] * ir;
+                }
             }
-        });
-        let (rho_d, vbar) = if s[4] <= 0.0 {
-            (0.0, l.v[e])
-        } else {
-            let ir = 1.0 / s[4];
-            (s[4], [s[5] * ir, s[6] * ir, s[7] * ir])
-        };
-        let gain = f(
-            e,
-            AtParticle {
-                rho_g: s[0],
-                u: [s[1], s[2], s[3]],
-                cs,
-                rho_d,
-                vbar,
-            },
-        );
-        let v: [f64; N] = std::array::from_fn(|q| -gain[q] * inv_vol);
-        deposit_entry::<N, NX, NY, NZ>(l, st, g.len, e, v, arr, first);
+        }
+        f(e0..e1, &at, &mut gain[..e1 - e0]);
+        for e in e0..e1 {
+            let v: [f64; N] = std::array::from_fn(|q| -gain[e - e0][q] * inv_vol);
+            deposit_entry::<N, NX, NY, NZ>(l, st, g.len, e, v, arr, first);
+        }
+        e0 = e1;
     }
 }
 
@@ -261,6 +330,27 @@ impl KickList {
     /// Whether the list is empty.
     pub fn is_empty(&self) -> bool {
         self.src.is_empty()
+    }
+
+    /// The index of entry `e`'s particle among the block's own, or None for a halo copy.
+    #[inline(always)]
+    pub fn own_index(&self, e: usize) -> Option<usize> {
+        let s = self.src[e];
+        (s & HALO == 0).then_some(s as usize)
+    }
+
+    /// Takes the velocities of the entries again from `own` and `halos`, the particles the
+    /// list was built from, in the same places, whose velocities alone have changed since
+    /// (the stencils, masses and order stay).
+    pub fn refresh_velocities(&mut self, own: &Particles, halos: &[Halo]) {
+        for (v, &s) in self.v.iter_mut().zip(&self.src) {
+            *v = if s & HALO == 0 {
+                let i = s as usize;
+                [own.v[0][i], own.v[1][i], own.v[2][i]]
+            } else {
+                halos[(s & !HALO) as usize].p.v
+            };
+        }
     }
 
     /// The list of block `g` holding `own` and the halo copies `halos` (positions shifted by
@@ -284,53 +374,64 @@ impl KickList {
         let inv_dx = dom.dx.map(|d| 1.0 / d);
         let n_own = own.len();
         let halo_x = |h: &Halo| -> [f64; 3] { std::array::from_fn(|d| h.p.x[d] + h.shift[d]) };
-        // The cell and id of every entry, own particles first; their order.
+        // The stencil and id of every entry, own particles first, found once; their order.
         self.tmp.clear();
-        self.tmp.extend((0..n_own).map(|i| Unsorted {
-            cell: stencil(dom, inv_dx, k, g, shape, [own.x[0][i], own.x[1][i], own.x[2][i]]).0,
-            id: own.id[i],
-        }));
-        self.tmp.extend(halos.iter().map(|h| Unsorted {
-            cell: stencil(dom, inv_dx, k, g, shape, halo_x(h)).0,
-            id: h.p.id,
-        }));
+        self.tmp_st.clear();
+        for i in 0..n_own {
+            let (cell, inside, w) = stencil(dom, inv_dx, k, g, shape, [own.x[0][i], own.x[1][i], own.x[2][i]]);
+            self.tmp.push(Unsorted { cell, id: own.id[i] });
+            self.tmp_st.push((inside, w));
+        }
+        for h in halos {
+            let (cell, inside, w) = stencil(dom, inv_dx, k, g, shape, halo_x(h));
+            self.tmp.push(Unsorted { cell, id: h.p.id });
+            self.tmp_st.push((inside, w));
+        }
         sort_entries(&self.tmp, g.len, &mut self.count, &mut self.perm);
-        let n = self.tmp.len();
-        for v in [&mut self.mass, &mut self.z, &mut self.grain_mass] {
-            v.clear();
-            v.reserve(n);
-        }
+        // The entries in that order.
+        let (perm, tmp, st) = (&self.perm, &self.tmp, &self.tmp_st);
+        let order = || perm.iter().map(|&(_, j)| j as usize);
         self.src.clear();
+        self.src
+            .extend(order().map(|j| if j < n_own { j as u32 } else { HALO | (j - n_own) as u32 }));
         self.cell.clear();
+        self.cell.extend(order().map(|j| tmp[j].cell));
         self.inside.clear();
+        self.inside.extend(order().map(|j| st[j].0));
         self.w.clear();
+        self.w.extend(order().map(|j| st[j].1));
         self.v.clear();
-        for &(_, j) in &self.perm {
-            let j = j as usize;
-            let (x, v, mass, gm, src) = if j < n_own {
-                let x = [own.x[0][j], own.x[1][j], own.x[2][j]];
-                (
-                    x,
-                    [own.v[0][j], own.v[1][j], own.v[2][j]],
-                    own.mass[j],
-                    own.grain_mass[j],
-                    j as u32,
-                )
+        self.v.extend(order().map(|j| {
+            if j < n_own {
+                [own.v[0][j], own.v[1][j], own.v[2][j]]
             } else {
-                let h = &halos[j - n_own];
-                (halo_x(h), h.p.v, h.p.mass, h.p.grain_mass, HALO)
-            };
-            let (cell, inside, w) = stencil(dom, inv_dx, k, g, shape, x);
-            debug_assert_eq!(cell, self.tmp[j].cell);
-            self.cell.push(cell);
-            self.inside.push(inside);
-            self.w.push(w);
-            self.src.push(src);
-            self.v.push(v);
-            self.mass.push(mass);
-            self.z.push(x[2]);
-            self.grain_mass.push(gm);
-        }
+                halos[j - n_own].p.v
+            }
+        }));
+        self.mass.clear();
+        self.mass.extend(order().map(|j| {
+            if j < n_own {
+                own.mass[j]
+            } else {
+                halos[j - n_own].p.mass
+            }
+        }));
+        self.z.clear();
+        self.z.extend(order().map(|j| {
+            if j < n_own {
+                own.x[2][j]
+            } else {
+                halo_x(&halos[j - n_own])[2]
+            }
+        }));
+        self.grain_mass.clear();
+        self.grain_mass.extend(order().map(|j| {
+            if j < n_own {
+                own.grain_mass[j]
+            } else {
+                halos[j - n_own].p.grain_mass
+            }
+        }));
     }
 
     /// Deposits every entry's density and momentum (mass / `vol`, mass × velocity / `vol`)
@@ -340,11 +441,12 @@ impl KickList {
         by_shape!(self.shape, deposit_dust_shaped(self, g, 1.0 / vol, arr))
     }
 
-    /// Calls `gain = f(entry, what the kick reads there)` for every entry in the list's
-    /// order, from the table `t` of the block `g`, and deposits minus the gain (three momenta
-    /// and with `N` = 4 the energy) / `vol` into variables `first..first + N` of `arr`,
-    /// interior cells only. (The table is a copy: the deposits do not change what later
-    /// entries read.)
+    /// Calls `f(entries, what the kicks read there, gains)` for runs of at most [`CHUNK`]
+    /// consecutive entries in the list's order, from the table `t` of the block `g`; `f`
+    /// puts each entry's gain (three momenta and the energy) at its place in the run. After
+    /// each run minus the gains / `vol` go into variables `first..first + N` of `arr`
+    /// (`N` = 4 with the energy), entry by entry, interior cells only. (The table is a copy:
+    /// the deposits do not change what later entries read.)
     pub fn kick_each<const N: usize>(
         &self,
         g: &BlockGeom,
@@ -352,7 +454,7 @@ impl KickList {
         vol: f64,
         arr: &mut [f64],
         first: usize,
-        mut f: impl FnMut(usize, AtParticle) -> [f64; 4],
+        mut f: impl FnMut(std::ops::Range<usize>, &AtChunk, &mut [[f64; 4]]),
     ) {
         by_shape!(
             self.shape,
@@ -570,16 +672,10 @@ mod tests {
             l.build(&dom, k, g, &own, &halos);
             assert_eq!(l.len(), own.len() + halos.len());
             // Every own particle once; the keys in order.
-            let mut seen: Vec<u32> = l.src.iter().copied().filter(|&s| s != HALO).collect();
+            let mut seen: Vec<u32> = (0..l.len()).filter_map(|e| l.own_index(e)).map(|i| i as u32).collect();
             seen.sort();
             assert_eq!(seen, (0..own.len() as u32).collect::<Vec<_>>());
-            let id_of = |e: usize| {
-                if l.src[e] == HALO {
-                    None
-                } else {
-                    Some(own.id[l.src[e] as usize])
-                }
-            };
+            let id_of = |e: usize| l.own_index(e).map(|i| own.id[i]);
             for e in 1..l.len() {
                 assert!(l.cell[e - 1] <= l.cell[e], "{k:?}: cells out of order at {e}");
                 if let (true, Some(a), Some(b)) = (l.cell[e - 1] == l.cell[e], id_of(e - 1), id_of(e)) {
@@ -603,5 +699,41 @@ mod tests {
             }
             assert!(scale > 0.0);
         }
+    }
+
+    #[test]
+    fn refreshed_velocities_are_those_of_a_new_list() {
+        let (dom, dec, parts) = scene();
+        let g = &dec.blocks[2];
+        let mut own = Particles::default();
+        let mut halos = Vec::new();
+        for p in &parts {
+            let c = [0, 1].map(|d| ((p.x[d] - dom.lo[d]) / dom.dx[d]).floor() as i64);
+            let (lo, hi) = (
+                [0, 1].map(|d| g.off[d] as i64),
+                [0, 1].map(|d| (g.off[d] + g.n[d]) as i64),
+            );
+            if (0..2).all(|d| c[d] >= lo[d] && c[d] < hi[d]) {
+                own.push(p);
+            } else if (0..2).all(|d| c[d] >= lo[d] - 1 && c[d] <= hi[d]) {
+                halos.push(Halo { p: *p, shift: [0.0; 3] });
+            }
+        }
+        assert!(own.len() > 10 && halos.len() > 10);
+        let mut l = KickList::default();
+        l.build(&dom, Kernel::Tsc, g, &own, &halos);
+        for i in 0..own.len() {
+            for q in 0..3 {
+                own.v[q][i] = (i * 3 + q) as f64 * 0.25;
+            }
+        }
+        for (j, h) in halos.iter_mut().enumerate() {
+            h.p.v = [-(j as f64), 0.5 * j as f64, 7.0];
+        }
+        l.refresh_velocities(&own, &halos);
+        let mut fresh = KickList::default();
+        fresh.build(&dom, Kernel::Tsc, g, &own, &halos);
+        assert_eq!(l.v, fresh.v);
+        assert_eq!(l.src, fresh.src);
     }
 }
