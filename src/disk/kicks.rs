@@ -98,8 +98,10 @@ impl CoupledKick {
         let lw = k / self.t_s;
         let (cm_xy, icm_xy) = self.cm2.apply([cm[0], cm[1]], [cm_c[0], cm_c[1]]);
         let (cm_z, icm_z) = self.cm1.apply(cm[2], cm_c[2]);
-        let (w_xy, iw_xy) = self.ep.relax(lw).apply([w[0], w[1]], [w_c[0], w_c[1]]);
-        let (w_z, iw_z) = Relax1::new(lw, self.h).apply(w[2], w_c[2]);
+        // (One exponential for both propagators of the relative velocity.)
+        let em1 = (-lw * self.h).exp_m1();
+        let (w_xy, iw_xy) = self.ep.relax_em1(lw, em1).apply([w[0], w[1]], [w_c[0], w_c[1]]);
+        let (w_z, iw_z) = Relax1::new_em1(lw, self.h, em1).apply(w[2], w_c[2]);
         let (d_xy, id_xy) = self.d2.apply([d[0], d[1]], [0.0, 0.0]);
         let (d_z, id_z) = self.d1.apply(d[2], 0.0);
         let v1 = [

@@ -119,11 +119,17 @@ impl Epicycle {
     /// The propagator of dX/dt = (A − λ) X + c over the epicycle's time.
     #[inline]
     pub fn relax(&self, lambda: f64) -> Relax2 {
+        self.relax_em1(lambda, (-lambda * self.h).exp_m1())
+    }
+
+    /// [`Epicycle::relax`] given `em1` = exp(−λh) − 1 (shared with a [`Relax1`] at the same
+    /// rate: [`Relax1::new_em1`]).
+    #[inline]
+    pub fn relax_em1(&self, lambda: f64, em1: f64) -> Relax2 {
         let (om, s, kap, h) = (self.om, self.s, self.kap, self.h);
         let det = lambda * lambda + kap * kap;
         // (A − λ)⁻¹.
         let minv = [[-lambda / det, -2.0 * om / det], [s * om / det, -lambda / det]];
-        let em1 = (-lambda * h).exp_m1();
         let e = 1.0 + em1;
         let diag = em1 * self.cs - self.half2;
         let em = [
@@ -182,6 +188,13 @@ impl Relax1 {
     #[inline]
     pub fn new(lambda: f64, h: f64) -> Relax1 {
         let y = lambda * h;
+        Relax1::new_em1(lambda, h, if y < 0.01 { 0.0 } else { (-y).exp_m1() })
+    }
+
+    /// [`Relax1::new`] given `em1` = exp(−λh) − 1 (read only where λh ≥ 0.01).
+    #[inline]
+    pub fn new_em1(lambda: f64, h: f64, em1: f64) -> Relax1 {
+        let y = lambda * h;
         // phi = (1 − e^(−y))/λ and psi = (h − phi)/λ, by their series where y is small (six
         // terms: the first left out is below 2.2e-16 of the sum for y < 0.01).
         let (phi, psi) = if y < 0.01 {
@@ -194,7 +207,7 @@ impl Relax1 {
             }
             (h * p, h * h * q)
         } else {
-            let phi = -(-y).exp_m1() / lambda;
+            let phi = -em1 / lambda;
             (phi, (h - phi) / lambda)
         };
         Relax1 { lambda, phi, psi }

@@ -95,6 +95,8 @@ pub struct PartSim {
     lists_current: bool,
     /// Where the halo copies of the last [`Sim::collect_halos`] came from.
     links: HaloLinks,
+    /// Scratch of [`Sim::collect_halos`]: per particle of a block, whether it may be near a face.
+    near: Vec<u8>,
     /// The gas and dust per cell of the block being kicked.
     table: CellTable,
     order: Vec<usize>,
@@ -171,6 +173,7 @@ impl PartSim {
             kick_lists: Vec::new(),
             lists_current: false,
             links: HaloLinks::default(),
+            near: Vec::new(),
             coag_block_s: Vec::new(),
             table: CellTable::default(),
             order: Vec::new(),
@@ -460,6 +463,8 @@ impl Sim<'_> {
         } = self.parts.as_mut().unwrap();
         let gas = par.gas.as_ref().expect("back-reaction needs a gas");
         let vol = dom.cell_volume();
+        // (Heights for the frame's forces, grain masses for the Epstein drag.)
+        let extras = par.frame.is_some() || par.law == crate::particles::DragLaw::Epstein;
         // 1. Per block: own particles then halo copies in the deposit order with their
         // stencils (positions do not change during the kick); the dust density and momentum
         // they deposit into the interior cells; then their ghosts.
@@ -469,7 +474,7 @@ impl Sim<'_> {
             if reuse {
                 kl.refresh_velocities(&blocks[li], &halos[li]);
             } else {
-                kl.build(dom, par.kernel, g, &blocks[li], &halos[li]);
+                kl.build(dom, par.kernel, g, &blocks[li], &halos[li], extras);
             }
             let rd = &mut rho_d[li];
             rd.fill(0.0);
@@ -491,7 +496,7 @@ impl Sim<'_> {
         for li in 0..blocks.len() {
             let b = &mut self.blocks[li];
             let kl = &kick_lists[li];
-            table.fill(b, gas, par.field, &rho_d[li], epstein);
+            table.fill(b, gas, par.field, &rho_d[li], epstein, par.kernel.reach());
             if let Some(fr) = &par.frame {
                 // The frame's forces on the gas, coupled to the cell's dust, from the state the
                 // kicks read (the table holds it).
@@ -575,7 +580,24 @@ impl Sim<'_> {
         for li in 0..ps.blocks.len() {
             let g = &dec.blocks[ps.block_ids[li]];
             let p = &ps.blocks[li];
+            // The particles that may be near a face first, by a margin of a cell over the
+            // exact test below (one loop without branches); then that test and the copies.
+            let cand = &mut ps.near;
+            cand.clear();
+            cand.resize(p.len(), 0);
+            for d in (0..3).filter(|&d| dom.active[d]) {
+                let (lo, inv_dx) = (dom.lo[d], 1.0 / dom.dx[d]);
+                let a = (g.off[d] as i64 + w[d] + 1) as f64;
+                let b = ((g.off[d] + g.n[d]) as i64 - w[d] - 1) as f64;
+                for (f, &x) in cand.iter_mut().zip(&p.x[d]) {
+                    let t = (x - lo) * inv_dx;
+                    *f |= (t < a || t >= b) as u8;
+                }
+            }
             for i in 0..p.len() {
+                if cand[i] == 0 {
+                    continue;
+                }
                 let x = [p.x[0][i], p.x[1][i], p.x[2][i]];
                 let near = (0..3).any(|d| {
                     if !dom.active[d] {

@@ -40,9 +40,9 @@ pub struct KickList {
     pub v: Vec<[f64; 3]>,
     /// Mass.
     pub mass: Vec<f64>,
-    /// Height (the z coordinate of the position).
+    /// Height (the z coordinate of the position; empty unless built with extras).
     pub z: Vec<f64>,
-    /// Mass of one grain.
+    /// Mass of one grain (empty unless built with extras).
     pub grain_mass: Vec<f64>,
     /// Cells of the stencil per dimension (the same for every entry).
     shape: [usize; 3],
@@ -145,35 +145,50 @@ pub struct CellRecord(pub [f64; 8]);
 impl CellTable {
     /// The table of block `b` for gas `gas` and the deposited dust `dust` (density and
     /// momenta, block-layout arrays one after the other); with `sound` also the sound speed
-    /// (`field` the face-centred field of an ionized gas).
-    pub fn fill(&mut self, b: &Block, gas: &Fluid, field: Option<usize>, dust: &[f64], sound: bool) {
-        let len = b.geom.len;
+    /// (`field` the face-centred field of an ionized gas). Only the cells a stencil of
+    /// `reach` cells beyond a particle's own can touch are filled: the interior and
+    /// `reach` + 1 ghost layers around it (a halo copy lies up to `reach` cells out, and its
+    /// stencil one more).
+    pub fn fill(&mut self, b: &Block, gas: &Fluid, field: Option<usize>, dust: &[f64], sound: bool, reach: usize) {
+        let g = &b.geom;
+        let len = g.len;
         let var = |q: usize| &b.u[(gas.var0 + q) * len..(gas.var0 + q + 1) * len];
         let (rho, m0, m1, m2) = (var(RHO), var(MX), var(MX + 1), var(MX + 2));
         let d = |q: usize| &dust[q * len..(q + 1) * len];
         let (d0, d1, d2, d3) = (d(0), d(1), d(2), d(3));
-        self.cells.clear();
-        self.cells.extend((0..len).map(|c| {
-            let r = rho[c];
-            let ir = 1.0 / r;
-            CellRecord([r, m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]])
-        }));
-        self.cs.clear();
+        self.cells.resize(len, CellRecord::default());
         if sound {
-            // (Not in the outermost ghost layer on the high sides, whose cell-centred field
-            // would need the face beyond the block: no stencil reaches it.)
-            let g = &b.geom;
-            let edge = |c: usize| {
-                let ijk = g.ijk(c);
-                (0..3).any(|d| g.ng[d] > 0 && ijk[d] + 1 == g.nt[d])
-            };
-            self.cs.extend((0..len).map(|c| {
-                if edge(c) {
-                    0.0
-                } else {
-                    super::push::sound_speed(b, gas, field, c, rho[c], [m0[c], m1[c], m2[c]])
+            self.cs.resize(len, 0.0);
+        } else {
+            self.cs.clear();
+        }
+        let r = |d: usize| if g.ng[d] > 0 { (reach + 1).min(g.ng[d]) } else { 0 };
+        let lo: [usize; 3] = std::array::from_fn(|d| g.ng[d] - r(d));
+        let hi: [usize; 3] = std::array::from_fn(|d| g.ng[d] + g.n[d] + r(d));
+        for k in lo[2]..hi[2] {
+            for j in lo[1]..hi[1] {
+                let row = g.idx(0, j, k);
+                for c in row + lo[0]..row + hi[0] {
+                    let r = rho[c];
+                    let ir = 1.0 / r;
+                    self.cells[c] = CellRecord([r, m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]]);
                 }
-            }));
+                if sound {
+                    // (Not in the outermost ghost layer on the high sides, whose cell-centred
+                    // field would need the face beyond the block: no stencil reaches it.)
+                    let edge = |c: usize| {
+                        let ijk = g.ijk(c);
+                        (0..3).any(|d| g.ng[d] > 0 && ijk[d] + 1 == g.nt[d])
+                    };
+                    for c in row + lo[0]..row + hi[0] {
+                        self.cs[c] = if edge(c) {
+                            0.0
+                        } else {
+                            super::push::sound_speed(b, gas, field, c, rho[c], [m0[c], m1[c], m2[c]])
+                        };
+                    }
+                }
+            }
         }
     }
 }
@@ -354,8 +369,17 @@ impl KickList {
     }
 
     /// The list of block `g` holding `own` and the halo copies `halos` (positions shifted by
-    /// their `shift`), for the kernel `k`.
-    pub fn build(&mut self, dom: &Domain, k: Kernel, g: &BlockGeom, own: &Particles, halos: &[Halo]) {
+    /// their `shift`), for the kernel `k`; the heights and grain masses only `with_extras`
+    /// (otherwise [`KickList::z`] and [`KickList::grain_mass`] are left empty).
+    pub fn build(
+        &mut self,
+        dom: &Domain,
+        k: Kernel,
+        g: &BlockGeom,
+        own: &Particles,
+        halos: &[Halo],
+        with_extras: bool,
+    ) {
         let nk = match k {
             Kernel::Ngp => 1,
             Kernel::Cic => 2,
@@ -417,6 +441,10 @@ impl KickList {
             }
         }));
         self.z.clear();
+        self.grain_mass.clear();
+        if !with_extras {
+            return;
+        }
         self.z.extend(order().map(|j| {
             if j < n_own {
                 own.x[2][j]
@@ -424,7 +452,6 @@ impl KickList {
                 halo_x(&halos[j - n_own])[2]
             }
         }));
-        self.grain_mass.clear();
         self.grain_mass.extend(order().map(|j| {
             if j < n_own {
                 own.grain_mass[j]
@@ -669,7 +696,7 @@ mod tests {
                 }
             }
             let mut l = KickList::default();
-            l.build(&dom, k, g, &own, &halos);
+            l.build(&dom, k, g, &own, &halos, true);
             assert_eq!(l.len(), own.len() + halos.len());
             // Every own particle once; the keys in order.
             let mut seen: Vec<u32> = (0..l.len()).filter_map(|e| l.own_index(e)).map(|i| i as u32).collect();
@@ -721,7 +748,7 @@ mod tests {
         }
         assert!(own.len() > 10 && halos.len() > 10);
         let mut l = KickList::default();
-        l.build(&dom, Kernel::Tsc, g, &own, &halos);
+        l.build(&dom, Kernel::Tsc, g, &own, &halos, false);
         for i in 0..own.len() {
             for q in 0..3 {
                 own.v[q][i] = (i * 3 + q) as f64 * 0.25;
@@ -732,7 +759,7 @@ mod tests {
         }
         l.refresh_velocities(&own, &halos);
         let mut fresh = KickList::default();
-        fresh.build(&dom, Kernel::Tsc, g, &own, &halos);
+        fresh.build(&dom, Kernel::Tsc, g, &own, &halos, false);
         assert_eq!(l.v, fresh.v);
         assert_eq!(l.src, fresh.src);
     }
