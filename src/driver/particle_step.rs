@@ -476,9 +476,7 @@ impl Sim<'_> {
             } else {
                 kl.build(dom, par.kernel, g, &blocks[li], &halos[li], extras);
             }
-            let rd = &mut rho_d[li];
-            rd.fill(0.0);
-            kl.deposit_dust(g, vol, rd);
+            kl.deposit_dust(g, vol, &mut rho_d[li]);
         }
         for d in 0..3 {
             self.exch
@@ -520,7 +518,8 @@ impl Sim<'_> {
                     dk.kick_chunk(&kl.v[r.clone()], &kl.mass[r.clone()], at, par.accel, &mut v1s, gain);
                 } else {
                     for (j, e) in r.clone().enumerate() {
-                        let (v, mass, at) = (kl.v[e], kl.mass[e], at.at(j));
+                        let (v, mass) = (kl.v[e], kl.mass[e]);
+                        let at = at.at(j, v);
                         let eps = at.rho_d / at.rho_g;
                         let (vbar, u) = (at.vbar, at.u);
                         (v1s[j], gain[j]) = if let Some((fr, ck)) = &ck {

@@ -206,7 +206,7 @@ impl DispersedKick {
         let (v1, gain, mass) = (&mut v1[..n], &mut gain[..n], &mass[..n]);
         for j in 0..n {
             let eps = at.rho_d[j] / at.rho_g[j];
-            let vbar = [at.vbar[0][j], at.vbar[1][j], at.vbar[2][j]];
+            let vbar = at.vbar(j, v[j]);
             let u = [at.u[0][j], at.u[1][j], at.u[2][j]];
             let (w, vm) = self.kick(v[j], vbar, u, a, eps);
             v1[j] = w;

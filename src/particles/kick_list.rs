@@ -48,9 +48,13 @@ pub struct KickList {
     shape: [usize; 3],
     /// Per block-layout cell: interior.
     interior: Vec<bool>,
+    /// Scratch of [`KickList::deposit_dust`]: per cell the four sums.
+    acc: Vec<[f64; 4]>,
     tmp: Vec<Unsorted>,
     /// Per entry before the sort: whether its stencil is inside, its weights.
     tmp_st: Vec<(bool, [[f64; 3]; 3])>,
+    /// Per halo entry before the sort: its index among the halo copies.
+    tmp_halo: Vec<u32>,
     perm: Vec<(u64, u32)>,
     count: Vec<u32>,
 }
@@ -86,7 +90,9 @@ pub struct AtParticle {
 pub const CHUNK: usize = 64;
 
 /// What the kicks of up to [`CHUNK`] consecutive entries read (see [`AtParticle`]), one
-/// array per quantity, indexed by the entry's place in the chunk.
+/// array per quantity, indexed by the entry's place in the chunk. The dust's mean velocity
+/// is left as its momentum density, to be divided by its density where the kick's loop
+/// vectorizes the division ([`AtChunk::vbar`]).
 #[derive(Debug, Clone)]
 pub struct AtChunk {
     /// Gas density.
@@ -95,10 +101,10 @@ pub struct AtChunk {
     pub u: [[f64; CHUNK]; 3],
     /// Gas sound speed (0 unless the table has sound speeds).
     pub cs: [f64; CHUNK],
-    /// Dust density.
+    /// Dust density (0 where none is deposited).
     pub rho_d: [f64; CHUNK],
-    /// Mean dust velocity, per component.
-    pub vbar: [[f64; CHUNK]; 3],
+    /// Dust momentum density, per component.
+    pub pd: [[f64; CHUNK]; 3],
 }
 
 impl Default for AtChunk {
@@ -108,21 +114,31 @@ impl Default for AtChunk {
             u: [[0.0; CHUNK]; 3],
             cs: [0.0; CHUNK],
             rho_d: [0.0; CHUNK],
-            vbar: [[0.0; CHUNK]; 3],
+            pd: [[0.0; CHUNK]; 3],
         }
     }
 }
 
 impl AtChunk {
-    /// What the entry at place `j` of the chunk reads.
+    /// The mean dust velocity at place `j` of the chunk, whose particle moves at `v` (its
+    /// own velocity where no dust is deposited).
     #[inline(always)]
-    pub fn at(&self, j: usize) -> AtParticle {
+    pub fn vbar(&self, j: usize, v: [f64; 3]) -> [f64; 3] {
+        let r = self.rho_d[j];
+        let ir = 1.0 / r;
+        let pick = |q: usize| if r <= 0.0 { v[q] } else { self.pd[q][j] * ir };
+        [pick(0), pick(1), pick(2)]
+    }
+
+    /// What the entry at place `j` of the chunk, moving at `v`, reads.
+    #[inline(always)]
+    pub fn at(&self, j: usize, v: [f64; 3]) -> AtParticle {
         AtParticle {
             rho_g: self.rho_g[j],
             u: [self.u[0][j], self.u[1][j], self.u[2][j]],
             cs: self.cs[j],
             rho_d: self.rho_d[j],
-            vbar: [self.vbar[0][j], self.vbar[1][j], self.vbar[2][j]],
+            vbar: self.vbar(j, v),
         }
     }
 }
@@ -135,6 +151,8 @@ pub struct CellTable {
     pub cells: Vec<CellRecord>,
     /// Per cell the gas sound speed (empty unless asked for).
     pub cs: Vec<f64>,
+    /// Scratch: a row's inverse densities.
+    inv: Vec<f64>,
 }
 
 /// One cell of a [`CellTable`], on a cache line of its own.
@@ -168,10 +186,12 @@ impl CellTable {
         for k in lo[2]..hi[2] {
             for j in lo[1]..hi[1] {
                 let row = g.idx(0, j, k);
-                for c in row + lo[0]..row + hi[0] {
-                    let r = rho[c];
-                    let ir = 1.0 / r;
-                    self.cells[c] = CellRecord([r, m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]]);
+                let (c0, c1) = (row + lo[0], row + hi[0]);
+                // The row's inverse densities first (a loop that vectorizes), then the records.
+                self.inv.clear();
+                self.inv.extend(rho[c0..c1].iter().map(|r| 1.0 / r));
+                for ((c, rec), ir) in (c0..c1).zip(&mut self.cells[c0..c1]).zip(&self.inv) {
+                    *rec = CellRecord([rho[c], m0[c] * ir, m1[c] * ir, m2[c] * ir, d0[c], d1[c], d2[c], d3[c]]);
                 }
                 if sound {
                     // (Not in the outermost ghost layer on the high sides, whose cell-centred
@@ -263,13 +283,22 @@ fn deposit_dust_shaped<const NX: usize, const NY: usize, const NZ: usize>(
     l: &KickList,
     g: &BlockGeom,
     inv_vol: f64,
-    arr: &mut [f64],
+    acc: &mut [[f64; 4]],
 ) {
     let st = strides(g);
     for e in 0..l.src.len() {
         let m = l.mass[e] * inv_vol;
         let v = l.v[e];
-        deposit_entry::<4, NX, NY, NZ>(l, st, g.len, e, [m, m * v[0], m * v[1], m * v[2]], arr, 0);
+        let values = [m, m * v[0], m * v[1], m * v[2]];
+        let inside = l.inside[e];
+        walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
+            if inside || l.interior[c] {
+                let a = &mut acc[c];
+                for q in 0..4 {
+                    a[q] += values[q] * w;
+                }
+            }
+        });
     }
 }
 
@@ -308,17 +337,9 @@ fn kick_each_shaped<const N: usize, const NX: usize, const NY: usize, const NZ: 
             for q in 0..3 {
                 at.u[q][j] = s[1 + q];
             }
-            if s[4] <= 0.0 {
-                at.rho_d[j] = 0.0;
-                for q in 0..3 {
-                    at.vbar[q][j] = l.v[e][q];
-                }
-            } else {
-                let ir = 1.0 / s[4];
-                at.rho_d[j] = s[4];
-                for q in 0..3 {
-                    at.vbar[q][j] = s[5 + q] * ir;
-                }
+            at.rho_d[j] = if s[4] <= 0.0 { 0.0 } else { s[4] };
+            for q in 0..3 {
+                at.pd[q][j] = s[5 + q];
             }
         }
         f(e0..e1, &at, &mut gain[..e1 - e0]);
@@ -402,22 +423,29 @@ impl KickList {
         self.tmp.clear();
         self.tmp_st.clear();
         for i in 0..n_own {
-            let (cell, inside, w) = stencil(dom, inv_dx, k, g, shape, [own.x[0][i], own.x[1][i], own.x[2][i]]);
+            let (cell, inside, w, _) = stencil(dom, inv_dx, k, g, shape, [own.x[0][i], own.x[1][i], own.x[2][i]]);
             self.tmp.push(Unsorted { cell, id: own.id[i] });
             self.tmp_st.push((inside, w));
         }
-        for h in halos {
-            let (cell, inside, w) = stencil(dom, inv_dx, k, g, shape, halo_x(h));
-            self.tmp.push(Unsorted { cell, id: h.p.id });
-            self.tmp_st.push((inside, w));
+        // (A halo copy whose stencil has no interior cell deposits nothing here, and its kick
+        // is its owner's: it is left out.)
+        self.tmp_halo.clear();
+        for (hi, h) in halos.iter().enumerate() {
+            let (cell, inside, w, touches) = stencil(dom, inv_dx, k, g, shape, halo_x(h));
+            if touches {
+                self.tmp.push(Unsorted { cell, id: h.p.id });
+                self.tmp_st.push((inside, w));
+                self.tmp_halo.push(hi as u32);
+            }
         }
         sort_entries(&self.tmp, g.len, &mut self.count, &mut self.perm);
         // The entries in that order.
-        let (perm, tmp, st) = (&self.perm, &self.tmp, &self.tmp_st);
+        let (perm, tmp, st, th) = (&self.perm, &self.tmp, &self.tmp_st, &self.tmp_halo);
+        let halo = |j: usize| &halos[th[j - n_own] as usize];
         let order = || perm.iter().map(|&(_, j)| j as usize);
         self.src.clear();
         self.src
-            .extend(order().map(|j| if j < n_own { j as u32 } else { HALO | (j - n_own) as u32 }));
+            .extend(order().map(|j| if j < n_own { j as u32 } else { HALO | th[j - n_own] }));
         self.cell.clear();
         self.cell.extend(order().map(|j| tmp[j].cell));
         self.inside.clear();
@@ -429,43 +457,45 @@ impl KickList {
             if j < n_own {
                 [own.v[0][j], own.v[1][j], own.v[2][j]]
             } else {
-                halos[j - n_own].p.v
+                halo(j).p.v
             }
         }));
         self.mass.clear();
-        self.mass.extend(order().map(|j| {
-            if j < n_own {
-                own.mass[j]
-            } else {
-                halos[j - n_own].p.mass
-            }
-        }));
+        self.mass
+            .extend(order().map(|j| if j < n_own { own.mass[j] } else { halo(j).p.mass }));
         self.z.clear();
         self.grain_mass.clear();
         if !with_extras {
             return;
         }
-        self.z.extend(order().map(|j| {
-            if j < n_own {
-                own.x[2][j]
-            } else {
-                halo_x(&halos[j - n_own])[2]
-            }
-        }));
+        self.z
+            .extend(order().map(|j| if j < n_own { own.x[2][j] } else { halo_x(halo(j))[2] }));
         self.grain_mass.extend(order().map(|j| {
             if j < n_own {
                 own.grain_mass[j]
             } else {
-                halos[j - n_own].p.grain_mass
+                halo(j).p.grain_mass
             }
         }));
     }
 
     /// Deposits every entry's density and momentum (mass / `vol`, mass × velocity / `vol`)
     /// into the interior cells of `g` in `arr` (density and three momenta, block-layout arrays
-    /// one after the other), in the list's order.
-    pub fn deposit_dust(&self, g: &BlockGeom, vol: f64, arr: &mut [f64]) {
-        by_shape!(self.shape, deposit_dust_shaped(self, g, 1.0 / vol, arr))
+    /// one after the other, which it overwrites: zero outside the interior), in the list's
+    /// order. (The sums go into one record of four per cell first, the same additions in the
+    /// same order, so that each deposit is one vector addition.)
+    pub fn deposit_dust(&mut self, g: &BlockGeom, vol: f64, arr: &mut [f64]) {
+        let mut acc = std::mem::take(&mut self.acc);
+        acc.clear();
+        acc.resize(g.len, [0.0; 4]);
+        by_shape!(self.shape, deposit_dust_shaped(self, g, 1.0 / vol, &mut acc));
+        let len = g.len;
+        for (c, a) in acc.iter().enumerate() {
+            for q in 0..4 {
+                arr[q * len + c] = a[q];
+            }
+        }
+        self.acc = acc;
     }
 
     /// Calls `f(entries, what the kicks read there, gains)` for runs of at most [`CHUNK`]
@@ -491,7 +521,8 @@ impl KickList {
 }
 
 /// The stencil of a particle at `x` in block `g` (`inv_dx` the inverse cell sizes): the
-/// block-layout index of its first cell, whether all its cells are interior, its weights per dimension.
+/// block-layout index of its first cell, whether all its cells are interior, its weights per
+/// dimension, and whether any of its cells is interior.
 #[inline(always)]
 fn stencil(
     dom: &Domain,
@@ -500,10 +531,11 @@ fn stencil(
     g: &BlockGeom,
     shape: [usize; 3],
     x: [f64; 3],
-) -> (u32, bool, [[f64; 3]; 3]) {
+) -> (u32, bool, [[f64; 3]; 3], bool) {
     let mut first = [0usize; 3];
     let mut w = [[1.0, 0.0, 0.0]; 3];
     let mut inside = true;
+    let mut touches = true;
     for d in 0..3 {
         if dom.active[d] {
             let s = k.stencil_at((x[d] - dom.lo[d]) * inv_dx[d] - 0.5);
@@ -512,9 +544,10 @@ fn stencil(
             first[d] = f as usize;
             w[d] = s.w;
             inside &= first[d] >= g.ng[d] && first[d] + shape[d] <= g.ng[d] + g.n[d];
+            touches &= first[d] + shape[d] > g.ng[d] && first[d] < g.ng[d] + g.n[d];
         }
     }
-    (g.idx(first[0], first[1], first[2]) as u32, inside, w)
+    (g.idx(first[0], first[1], first[2]) as u32, inside, w, touches)
 }
 
 /// The order of `tmp` by (cell, id) into `perm` as (id, index) pairs: a stable counting
@@ -697,7 +730,21 @@ mod tests {
             }
             let mut l = KickList::default();
             l.build(&dom, k, g, &own, &halos, true);
-            assert_eq!(l.len(), own.len() + halos.len());
+            // Every own particle and every halo copy whose stencil reaches an interior cell.
+            let reaching = halos
+                .iter()
+                .filter(|h| {
+                    let st = local_stencils(&dom, k, h.p.x, g);
+                    (0..2).all(|d| {
+                        let (ng, n) = (g.ng[d] as i64, g.n[d] as i64);
+                        st[d].first + st[d].n as i64 > ng && st[d].first < ng + n
+                    })
+                })
+                .count();
+            assert_eq!(l.len(), own.len() + reaching);
+            if k == Kernel::Cic {
+                assert!(reaching < halos.len(), "some CIC halo copies reach no interior cell");
+            }
             // Every own particle once; the keys in order.
             let mut seen: Vec<u32> = (0..l.len()).filter_map(|e| l.own_index(e)).map(|i| i as u32).collect();
             seen.sort();
