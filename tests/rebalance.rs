@@ -251,7 +251,8 @@ fn placement_by_measured_work_is_bitwise_and_reported() {
     for s in &sums {
         let b = &s["balance"];
         let steps = s["steps"].as_u64().unwrap();
-        assert_eq!(b["checks"].as_u64().unwrap(), steps / 5, "{b}");
+        // (The first check two steps into the run, then every fifth step.)
+        assert_eq!(b["checks"].as_u64().unwrap(), 1 + steps / 5, "{b}");
         assert_eq!(b["every"], 5);
         for k in ["moves", "blocks_moved", "imbalance_first", "imbalance_last", "time_s"] {
             assert!(b[k].is_number(), "balance.{k} missing: {b}");

@@ -151,14 +151,22 @@ fn shuffled(nb: usize, nranks: usize, seed: u64) -> Vec<usize> {
     owner
 }
 
+/// Steps into a run (from its start or its restart) of the first check of the balance,
+/// when `balance.every` is larger.
+pub const FIRST_CHECK: u64 = 2;
+
 impl Sim<'_> {
-    /// After an accepted step: on the steps of a check, the ranks' work since the last one
+    /// After an accepted step: on the steps of a check (the first [`FIRST_CHECK`] steps
+    /// into the run, then every `balance.every`), the ranks' work since the last one
     /// compared, phase by phase, and, when the slowest ranks' sum exceeds the mean by more
     /// than the tolerance and a new placement is predicted to be better by at least half of
     /// it, the blocks moved. Collective.
     pub(super) fn balance_check(&mut self) {
         let every = self.bal.every;
-        if every == 0 || !self.step.is_multiple_of(every) || self.setup.dec.nranks == 1 {
+        // The first check comes [`FIRST_CHECK`] steps into the run (a run that starts clumped
+        // need not wait `every` steps), then on the multiples of `every`.
+        let early = self.bal.checks == 0 && self.bal.steps == FIRST_CHECK && every > FIRST_CHECK;
+        if every == 0 || !(early || self.step.is_multiple_of(every)) || self.setup.dec.nranks == 1 {
             return;
         }
         let t0 = std::time::Instant::now();
