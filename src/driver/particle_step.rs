@@ -561,7 +561,6 @@ impl Sim<'_> {
     /// blocks next to them (periodic images with their shift), for the deposits of the
     /// back-reaction and the collision search.
     fn collect_halos(&mut self, w: [i64; 3]) {
-        let t0 = Instant::now();
         let (dom, dec) = (&self.setup.dom, &self.setup.dec);
         let ps = self.parts.as_mut().unwrap();
         for h in ps.halos.iter_mut() {
@@ -637,7 +636,10 @@ impl Sim<'_> {
                 ps.shear_targets = targets;
             }
         }
+        // (The messages are timed as exchange; the search above is particle work.)
+        let t0 = Instant::now();
         ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        self.exchange_s += t0.elapsed().as_secs_f64();
         for (buf, links) in ps.inp.iter().zip(ps.links.inp.iter_mut()) {
             for rec in buf.chunks_exact(RECORD + 4) {
                 let nb = rec[0].to_bits() as usize;
@@ -649,13 +651,11 @@ impl Sim<'_> {
                 });
             }
         }
-        self.exchange_s += t0.elapsed().as_secs_f64();
     }
 
     /// The velocities of the halo copies of the last [`Sim::collect_halos`] taken again from
     /// their particles, which have not moved or changed otherwise since.
     fn refresh_halo_velocities(&mut self) {
-        let t0 = Instant::now();
         let ps = self.parts.as_mut().unwrap();
         for &[from, i, to, at] in &ps.links.local {
             let p = &ps.blocks[from as usize];
@@ -670,14 +670,15 @@ impl Sim<'_> {
                 o.extend_from_slice(&[p.v[0][i], p.v[1][i], p.v[2][i]]);
             }
         }
+        let t0 = Instant::now();
         ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        self.exchange_s += t0.elapsed().as_secs_f64();
         for (buf, links) in ps.inp.iter().zip(&ps.links.inp) {
             assert_eq!(buf.len(), 3 * links.len(), "halo velocities for every halo copy");
             for (v, &[to, at]) in buf.chunks_exact(3).zip(links) {
                 ps.halos[to as usize][at as usize].p.v = [v[0], v[1], v[2]];
             }
         }
-        self.exchange_s += t0.elapsed().as_secs_f64();
     }
 
     /// Hit-and-stick collisions at the end of a step (see [`crate::particles::sticking`]):
@@ -730,7 +731,6 @@ impl Sim<'_> {
     /// this rank, one message per neighbouring rank otherwise. Outflow faces remove
     /// particles (counted), periodic ones wrap them, reflecting ones mirror them.
     fn migrate(&mut self) {
-        let t0 = Instant::now();
         let ps = self.parts.as_mut().unwrap();
         let (dom, dec) = (&self.setup.dom, &self.setup.dec);
         for o in ps.out.iter_mut() {
@@ -779,7 +779,10 @@ impl Sim<'_> {
             }
             p.forget_stays();
         }
+        // (The messages are timed as exchange; the hand-over above is particle work.)
+        let t0 = Instant::now();
         ps.peers.exchange(self.comm, &ps.out, &mut ps.inp);
+        self.exchange_s += t0.elapsed().as_secs_f64();
         let local = &self.setup.dec.local_index;
         for buf in &ps.inp {
             for rec in buf.chunks_exact(RECORD + 1) {
@@ -790,6 +793,5 @@ impl Sim<'_> {
         for (nb, p) in ps.moves.drain(..) {
             ps.blocks[local[nb]].push(&p);
         }
-        self.exchange_s += t0.elapsed().as_secs_f64();
     }
 }

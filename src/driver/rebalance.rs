@@ -8,8 +8,8 @@
 //! (the ghost exchanges between the sweeps, the migration after the drift): the fluid's
 //! α·cells_b and the particles' β·particles_b + c_b. α is the seconds per cell update of
 //! everything but the particles (sweeps, field steps, sources) and β the seconds per
-//! particle step (kicks, drift, deposits, collisions; the migration and the halo copies,
-//! timed with the exchanges, and message waits excluded), both summed over all ranks since
+//! particle step (kicks, drift, deposits, collisions, the migration and the halo copies;
+//! their messages and waits excluded), both summed over all ranks since
 //! the last check; c_b is the block's own seconds of Monte Carlo coagulation, whose cost
 //! grows with the square of the swarms per cell rather than with their number. Rates summed over ranks are smooth where one block's
 //! timer is not; the model holds because every cell runs the same scheme and the particle
