@@ -19,6 +19,7 @@ pub mod fluid;
 pub mod godunov;
 pub mod mesh;
 pub mod mhd;
+pub mod numerics;
 pub mod output;
 pub mod particles;
 pub mod plot;

@@ -8,6 +8,7 @@
 //! (2010), which approximate the same exponential.
 
 use super::{relax1, Epicycle, Frame, Relax1, Relax2};
+use crate::numerics::decay_pair;
 
 /// A particle's kick without back-reaction: dv/dt = A v − (v − u)/t_s + a, the gas
 /// velocity `u` held (`t_s` infinite: no drag). Returns the velocity after the kick and its
@@ -89,6 +90,52 @@ impl CoupledKick {
         f: [f64; 3],
         eps: f64,
     ) -> ([f64; 3], [f64; 3]) {
+        self.kick_with(v, vbar, u, a, f, eps, |y| (-y).exp_m1())
+    }
+
+    /// The kicks of several particles at once: per particle `i` its velocity `v[i]`, the
+    /// dust's mean velocity `vbar[i]`, the gas's `u[i]`, the accelerations `a[i]` and `f[i]`
+    /// and the dust-to-gas ratio `eps[i]` ([`CoupledKick::kick`]); the velocities after the
+    /// kicks into `v1`, their integrals into `iv`. One loop without calls (the exponential
+    /// from [`crate::numerics::decay_pair`]), so that it vectorizes.
+    pub fn kick_many(
+        &self,
+        v: &[[f64; 3]],
+        vbar: &[[f64; 3]],
+        u: &[[f64; 3]],
+        a: &[[f64; 3]],
+        f: &[[f64; 3]],
+        eps: &[f64],
+        v1: &mut [[f64; 3]],
+        iv: &mut [[f64; 3]],
+    ) {
+        let n = v.len();
+        let (vbar, u, a, f, eps, v1, iv) = (
+            &vbar[..n],
+            &u[..n],
+            &a[..n],
+            &f[..n],
+            &eps[..n],
+            &mut v1[..n],
+            &mut iv[..n],
+        );
+        for i in 0..n {
+            (v1[i], iv[i]) = self.kick_with(v[i], vbar[i], u[i], a[i], f[i], eps[i], |y| -decay_pair(y).1);
+        }
+    }
+
+    /// [`CoupledKick::kick`] with `em1(y)` = exp(−y) − 1.
+    #[inline(always)]
+    fn kick_with(
+        &self,
+        v: [f64; 3],
+        vbar: [f64; 3],
+        u: [f64; 3],
+        a: [f64; 3],
+        f: [f64; 3],
+        eps: f64,
+        em1: impl Fn(f64) -> f64,
+    ) -> ([f64; 3], [f64; 3]) {
         let k = 1.0 + eps;
         let cm: [f64; 3] = std::array::from_fn(|q| (u[q] + eps * vbar[q]) / k);
         let cm_c: [f64; 3] = std::array::from_fn(|q| (eps * a[q] + f[q]) / k);
@@ -99,7 +146,7 @@ impl CoupledKick {
         let (cm_xy, icm_xy) = self.cm2.apply([cm[0], cm[1]], [cm_c[0], cm_c[1]]);
         let (cm_z, icm_z) = self.cm1.apply(cm[2], cm_c[2]);
         // (One exponential for both propagators of the relative velocity.)
-        let em1 = (-lw * self.h).exp_m1();
+        let em1 = em1(lw * self.h);
         let (w_xy, iw_xy) = self.ep.relax_em1(lw, em1).apply([w[0], w[1]], [w_c[0], w_c[1]]);
         let (w_z, iw_z) = Relax1::new_em1(lw, self.h, em1).apply(w[2], w_c[2]);
         let (d_xy, id_xy) = self.d2.apply([d[0], d[1]], [0.0, 0.0]);

@@ -259,6 +259,29 @@ struct HaloLinks {
     inp: Vec<Vec<[u32; 2]>>,
 }
 
+/// The inputs of a chunk's kicks in a rotating frame, and the integrals of their velocities.
+struct FrameChunk {
+    eps: [f64; CHUNK],
+    vbar: [[f64; 3]; CHUNK],
+    u: [[f64; 3]; CHUNK],
+    a: [[f64; 3]; CHUNK],
+    f: [[f64; 3]; CHUNK],
+    iv: [[f64; 3]; CHUNK],
+}
+
+impl Default for FrameChunk {
+    fn default() -> FrameChunk {
+        FrameChunk {
+            eps: [0.0; CHUNK],
+            vbar: [[0.0; 3]; CHUNK],
+            u: [[0.0; 3]; CHUNK],
+            a: [[0.0; 3]; CHUNK],
+            f: [[0.0; 3]; CHUNK],
+            iv: [[0.0; 3]; CHUNK],
+        }
+    }
+}
+
 /// The collision variant of a run.
 pub(super) enum StickMode {
     Cell,
@@ -512,8 +535,31 @@ impl Sim<'_> {
             let own = &mut blocks[li];
             let g = b.geom.clone();
             let mut v1s = [[0.0; 3]; CHUNK];
+            let mut frame_scratch = FrameChunk::default();
             let kick = |r: std::ops::Range<usize>, at: &AtChunk, gain: &mut [[f64; 4]]| {
-                if ck.is_none() && !epstein {
+                if let Some((fr, ck)) = &ck {
+                    // The frame's terms act on particle, dust and gas within the kick; the gas
+                    // gets only the drag's share (its own frame forces come with the kick).
+                    // The kicks of the chunk at once, from its inputs gathered first.
+                    let n = r.len();
+                    let s = &mut frame_scratch;
+                    for (j, e) in r.clone().enumerate() {
+                        let (v, z) = (kl.v[e], kl.z[e]);
+                        s.eps[j] = at.rho_d[j] / at.rho_g[j];
+                        s.vbar[j] = at.vbar(j, v);
+                        s.u[j] = [at.u[0][j], at.u[1][j], at.u[2][j]];
+                        s.a[j] = crate::particles::rotating::accel_at(par, fr, z);
+                        s.f[j] = [fr.pressure_force(), 0.0, fr.gravity_z(z)];
+                    }
+                    let v = &kl.v[r.clone()];
+                    ck.kick_many(v, &s.vbar, &s.u, &s.a, &s.f, &s.eps, &mut v1s, &mut s.iv);
+                    for (j, e) in r.clone().enumerate() {
+                        let mass = kl.mass[e];
+                        let (jd, work) = crate::disk::kicks::drag_share(fr, v[j], v1s[j], s.iv[j], s.a[j], h);
+                        gain[j] = [mass * jd[0], mass * jd[1], mass * jd[2], mass * work];
+                    }
+                    debug_assert!(n <= CHUNK);
+                } else if !epstein {
                     // The plain kick, vectorized over the chunk.
                     dk.kick_chunk(&kl.v[r.clone()], &kl.mass[r.clone()], at, par.accel, &mut v1s, gain);
                 } else {
@@ -521,23 +567,11 @@ impl Sim<'_> {
                         let (v, mass) = (kl.v[e], kl.mass[e]);
                         let at = at.at(j, v);
                         let eps = at.rho_d / at.rho_g;
-                        let (vbar, u) = (at.vbar, at.u);
-                        (v1s[j], gain[j]) = if let Some((fr, ck)) = &ck {
-                            // The frame's terms act on particle, dust and gas within the
-                            // kick; the gas gets only the drag's share (its own frame forces
-                            // come with the kick).
-                            let a = crate::particles::rotating::accel_at(par, fr, kl.z[e]);
-                            let f = [fr.pressure_force(), 0.0, fr.gravity_z(kl.z[e])];
-                            let (v1, iv) = ck.kick(v, vbar, u, a, f, eps);
-                            let (j, work) = crate::disk::kicks::drag_share(fr, v, v1, iv, a, h);
-                            (v1, [mass * j[0], mass * j[1], mass * j[2], mass * work])
-                        } else {
-                            let ts = par.epstein_time(kl.grain_mass[e], at.rho_g, at.cs);
-                            let (v1, vm) = br::DispersedKick::new(ts, h).kick(v, vbar, u, par.accel, eps);
-                            // What the drag took from the gas: the particle's gain less the
-                            // external acceleration's impulse and work.
-                            (v1, br::drag_gain(mass, v, v1, par.accel, h, vm))
-                        };
+                        let ts = par.epstein_time(kl.grain_mass[e], at.rho_g, at.cs);
+                        let (v1, vm) = br::DispersedKick::new(ts, h).kick(v, at.vbar, at.u, par.accel, eps);
+                        // What the drag took from the gas: the particle's gain less the
+                        // external acceleration's impulse and work.
+                        (v1s[j], gain[j]) = (v1, br::drag_gain(mass, v, v1, par.accel, h, vm));
                     }
                 }
                 for (j, e) in r.enumerate() {
