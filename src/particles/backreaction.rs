@@ -15,11 +15,10 @@
 //! its neighbours whose kernels reach in, always in the order of (the stencil's first
 //! cell, id) ([`super::kick_list`]).
 
-pub use crate::numerics::decay_pair;
-
 use super::kernel::{Stencil1, FLAT};
 use super::Kernel;
 use crate::mesh::{BlockGeom, Domain};
+use crate::numerics::decay_pair;
 
 /// The velocity of a particle after a back-reacting kick of length `h` (one component).
 #[inline]
@@ -99,7 +98,7 @@ pub struct DispersedKick {
 
 /// (exp(−x), 1 − exp(−x), (1 − exp(−x))/x) from one exponential (x ≥ 0), accurate for small x.
 #[inline(always)]
-pub fn decay(x: f64) -> (f64, f64, f64) {
+fn decay(x: f64) -> (f64, f64, f64) {
     let (e, one_minus) = decay_pair(x);
     let mean = if x > 0.0 { one_minus / x } else { 1.0 };
     (e, one_minus, mean)
@@ -148,9 +147,7 @@ impl DispersedKick {
         }
         (v1, vm)
     }
-}
 
-impl DispersedKick {
     /// The kicks of the entries of a chunk: velocities `v` and masses `mass` of its entries,
     /// `at` what they read, `a` the external acceleration; each entry's new velocity into
     /// `v1` and what the drag took from the gas ([`drag_gain`]) into `gain`. One loop

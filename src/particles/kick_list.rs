@@ -200,7 +200,7 @@ impl CellTable {
                         let ijk = g.ijk(c);
                         (0..3).any(|d| g.ng[d] > 0 && ijk[d] + 1 == g.nt[d])
                     };
-                    for c in row + lo[0]..row + hi[0] {
+                    for c in c0..c1 {
                         self.cs[c] = if edge(c) {
                             0.0
                         } else {
@@ -257,24 +257,18 @@ fn walk<const NX: usize, const NY: usize, const NZ: usize>(
     }
 }
 
-/// Adds `values × weight` of entry `e`'s stencil to variable `first + q` of `arr` (block
-/// layout, `len` cells per variable), interior cells only.
+/// Calls `add(cell, weight)` for the interior cells of entry `e`'s stencil.
 #[inline(always)]
-fn deposit_entry<const N: usize, const NX: usize, const NY: usize, const NZ: usize>(
+fn deposit_entry<const NX: usize, const NY: usize, const NZ: usize>(
     l: &KickList,
     st: [usize; 2],
-    len: usize,
     e: usize,
-    values: [f64; N],
-    arr: &mut [f64],
-    first: usize,
+    mut add: impl FnMut(usize, f64),
 ) {
     let inside = l.inside[e];
     walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
         if inside || l.interior[c] {
-            for q in 0..N {
-                arr[(first + q) * len + c] += values[q] * w;
-            }
+            add(c, w);
         }
     });
 }
@@ -290,13 +284,10 @@ fn deposit_dust_shaped<const NX: usize, const NY: usize, const NZ: usize>(
         let m = l.mass[e] * inv_vol;
         let v = l.v[e];
         let values = [m, m * v[0], m * v[1], m * v[2]];
-        let inside = l.inside[e];
-        walk::<NX, NY, NZ>(st, l.cell[e] as usize, &l.w[e], |c, w| {
-            if inside || l.interior[c] {
-                let a = &mut acc[c];
-                for q in 0..4 {
-                    a[q] += values[q] * w;
-                }
+        deposit_entry::<NX, NY, NZ>(l, st, e, |c, w| {
+            let a = &mut acc[c];
+            for q in 0..4 {
+                a[q] += values[q] * w;
             }
         });
     }
@@ -312,6 +303,7 @@ fn kick_each_shaped<const N: usize, const NX: usize, const NY: usize, const NZ: 
     f: &mut impl FnMut(std::ops::Range<usize>, &AtChunk, &mut [[f64; 4]]),
 ) {
     let st = strides(g);
+    let len = g.len;
     let sound = !t.cs.is_empty();
     let mut at = AtChunk::default();
     let mut gain = [[0.0; 4]; CHUNK];
@@ -345,7 +337,11 @@ fn kick_each_shaped<const N: usize, const NX: usize, const NY: usize, const NZ: 
         f(e0..e1, &at, &mut gain[..e1 - e0]);
         for e in e0..e1 {
             let v: [f64; N] = std::array::from_fn(|q| -gain[e - e0][q] * inv_vol);
-            deposit_entry::<N, NX, NY, NZ>(l, st, g.len, e, v, arr, first);
+            deposit_entry::<NX, NY, NZ>(l, st, e, |c, w| {
+                for q in 0..N {
+                    arr[(first + q) * len + c] += v[q] * w;
+                }
+            });
         }
         e0 = e1;
     }

@@ -624,28 +624,14 @@ pub fn kick_drift_block_from(
 
 /// Moves every particle of `p` by `dt` along the active dimensions.
 pub fn drift(dom: &Domain, p: &mut Particles, dt: f64) {
-    drift_sheared(dom, None, p, dt, 0.0);
+    drift_sheared(dom, p, dt, 0.0);
 }
 
 /// [`drift`] in a shearing box whose velocities are relative to the shear flow −`shear` x ŷ
 /// (`shear` = qΩ): y moves by (v_y − qΩ x̄) dt with x̄ the mean radius over the drift (exact,
-/// x changing linearly), when y is active. With the block `g` the particles also get the
-/// flags of [`Particles::stays`] (those certainly left in its cells), which migration then
-/// skips.
-pub fn drift_sheared(dom: &Domain, g: Option<&crate::mesh::BlockGeom>, p: &mut Particles, dt: f64, shear: f64) {
+/// x changing linearly), when y is active.
+pub fn drift_sheared(dom: &Domain, p: &mut Particles, dt: f64, shear: f64) {
     p.invalidate();
-    if let Some(g) = g {
-        drift_sheared(dom, None, p, dt, shear);
-        p.stay_flags();
-        let Particles { x, stay, .. } = p;
-        for q in (0..3).filter(|&q| dom.active[q]) {
-            let keep = keep_of(dom, g, q);
-            for (s, &x) in stay.iter_mut().zip(&x[q]) {
-                *s &= keep.holds(x) as u8;
-            }
-        }
-        return;
-    }
     if shear != 0.0 && dom.active[1] {
         let vx = if dom.active[0] { &p.v[0][..] } else { &[] };
         let (xs, ys) = p.x.split_at_mut(1);
@@ -659,6 +645,20 @@ pub fn drift_sheared(dom: &Domain, g: Option<&crate::mesh::BlockGeom>, p: &mut P
             for (x, v) in p.x[d].iter_mut().zip(&p.v[d]) {
                 *x += v * dt;
             }
+        }
+    }
+}
+
+/// Marks the particles of `p` that its block `g`'s cells certainly hold where they are
+/// now ([`Particles::stays`]), so that migration skips them: the test of the fused kick and
+/// drift, after a drift of its own.
+pub fn mark_stays(dom: &Domain, g: &crate::mesh::BlockGeom, p: &mut Particles) {
+    p.stay_flags();
+    let Particles { x, stay, .. } = p;
+    for q in (0..3).filter(|&q| dom.active[q]) {
+        let keep = keep_of(dom, g, q);
+        for (s, &x) in stay.iter_mut().zip(&x[q]) {
+            *s &= keep.holds(x) as u8;
         }
     }
 }

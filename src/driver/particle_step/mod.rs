@@ -21,14 +21,15 @@ use crate::fluid::{EN, MX};
 use crate::particles::backreaction as br;
 use crate::particles::kick_list::{AtChunk, CellTable, KickList, CHUNK};
 use crate::particles::push::{
-    drift_sheared, kick_block, kick_drift_block, kick_drift_block_from, owner_block, place, KickPar, KickScratch, Place,
+    drift_sheared, kick_block, kick_drift_block, kick_drift_block_from, mark_stays, owner_block, place, KickPar,
+    KickScratch, Place,
 };
 use crate::particles::sticking::{stick_cells, sticking_radius, Halo, StickWork, Sticking};
 use crate::particles::{Particle, Particles, RECORD};
-
-mod halos;
 use crate::scene::Setup;
 use halos::HaloLinks;
+
+mod halos;
 
 /// The particle state of this rank and what moving it needs.
 pub struct PartSim {
@@ -316,7 +317,8 @@ impl Sim<'_> {
             };
             let ps = self.parts.as_mut().unwrap();
             for (b, p) in self.blocks.iter().zip(ps.blocks.iter_mut()) {
-                drift_sheared(&self.setup.dom, Some(&b.geom), p, dt, shear);
+                drift_sheared(&self.setup.dom, p, dt, shear);
+                mark_stays(&self.setup.dom, &b.geom, p);
             }
         } else {
             // Kick (the gas at the particles kept from the closing kick) and drift in one.
@@ -474,8 +476,9 @@ impl Sim<'_> {
         } = self.parts.as_mut().unwrap();
         let gas = par.gas.as_ref().expect("back-reaction needs a gas");
         let vol = dom.cell_volume();
+        let epstein = par.law == crate::particles::DragLaw::Epstein;
         // (Heights for the frame's forces, grain masses for the Epstein drag.)
-        let extras = par.frame.is_some() || par.law == crate::particles::DragLaw::Epstein;
+        let extras = par.frame.is_some() || epstein;
         // 1. Per block: own particles then halo copies in the deposit order with their
         // stencils (positions do not change during the kick); the dust density and momentum
         // they deposit into the interior cells; then their ghosts.
@@ -495,13 +498,14 @@ impl Sim<'_> {
         }
         // 2. Kicks of own and halo particles from the same gas state; 3. deposits of what
         // they gained, with the opposite sign, into the gas, in the list's order.
-        let epstein = par.law == crate::particles::DragLaw::Epstein;
         // In a shearing box (one stopping time: Epstein drag with back-reaction is refused
         // there) the kick's constants once per kick.
         let ck = par
             .frame
             .map(|fr| (fr, crate::disk::kicks::CoupledKick::new(&fr, par.t_stop, h)));
         let dk = br::DispersedKick::new(par.t_stop, h);
+        let mut v1s = [[0.0; 3]; CHUNK];
+        let mut frame_scratch = FrameChunk::default();
         for li in 0..blocks.len() {
             let b = &mut self.blocks[li];
             let kl = &kick_lists[li];
@@ -522,14 +526,11 @@ impl Sim<'_> {
             }
             let own = &mut blocks[li];
             let g = b.geom.clone();
-            let mut v1s = [[0.0; 3]; CHUNK];
-            let mut frame_scratch = FrameChunk::default();
             let kick = |r: std::ops::Range<usize>, at: &AtChunk, gain: &mut [[f64; 4]]| {
                 if let Some((fr, ck)) = &ck {
                     // The frame's terms act on particle, dust and gas within the kick; the gas
                     // gets only the drag's share (its own frame forces come with the kick).
                     // The kicks of the chunk at once, from its inputs gathered first.
-                    let n = r.len();
                     let s = &mut frame_scratch;
                     for (j, e) in r.clone().enumerate() {
                         let (v, z) = (kl.v[e], kl.z[e]);
@@ -546,7 +547,6 @@ impl Sim<'_> {
                         let (jd, work) = crate::disk::kicks::drag_share(fr, v[j], v1s[j], s.iv[j], s.a[j], h);
                         gain[j] = [mass * jd[0], mass * jd[1], mass * jd[2], mass * work];
                     }
-                    debug_assert!(n <= CHUNK);
                 } else if !epstein {
                     // The plain kick, vectorized over the chunk.
                     dk.kick_chunk(&kl.v[r.clone()], &kl.mass[r.clone()], at, par.accel, &mut v1s, gain);
